@@ -1,0 +1,55 @@
+# aqueous — aqueous-humour flow and ocular drug transport, full order + reduced order.
+cmake_minimum_required(VERSION 3.25)
+project(aqueous VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(AQUEOUS_BUILD_TESTS "Build the test suite" ON)
+
+# ---- Dependencies: Debian packages only, nothing downloaded --------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Gmsh ships no CMake config on Debian 12: locate header and library.
+find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
+find_library(GMSH_LIBRARY gmsh REQUIRED)
+add_library(Gmsh::gmsh UNKNOWN IMPORTED)
+set_target_properties(Gmsh::gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
+                      INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
+
+# SuiteSparse 5.x on Debian 12 has no CMake config either.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib cholmod umfpack klu amd colamd camd ccolamd btf suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+add_library(SuiteSparse::all INTERFACE IMPORTED)
+set_target_properties(SuiteSparse::all PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${SUITESPARSE_INCLUDE_DIR}"
+  INTERFACE_LINK_LIBRARIES "${SUITESPARSE_LIBRARIES}")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+add_subdirectory(fullorder)
+add_subdirectory(apps)
+
+if(AQUEOUS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

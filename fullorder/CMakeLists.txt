@@ -1,0 +1,17 @@
+# One library for the full-order model. Each layer folder adds its own sources
+# (target_sources) so the layer boundaries stay visible:
+#   common -> mesh -> fem -> la -> io -> physics
+add_library(aqueous_fullorder STATIC)
+target_include_directories(aqueous_fullorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aqueous_fullorder
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE Gmsh::gmsh SuiteSparse::all hdf5::hdf5 toml11::toml11 OpenMP::OpenMP_CXX)
+# Paths of shipped data (scenarios, parameters) for defaults and tests.
+target_compile_definitions(aqueous_fullorder PUBLIC AQUEOUS_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+
+add_subdirectory(common)
+add_subdirectory(mesh)
+add_subdirectory(fem)
+add_subdirectory(la)
+add_subdirectory(io)
+add_subdirectory(physics)

@@ -1,0 +1,2 @@
+target_sources(aqueous_fullorder PRIVATE
+)

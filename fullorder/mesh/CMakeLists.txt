@@ -1,0 +1,4 @@
+target_sources(aqueous_fullorder PRIVATE
+  mesh.cpp
+  box_mesh.cpp
+)
