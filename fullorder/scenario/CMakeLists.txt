@@ -1,0 +1,3 @@
+target_sources(aqueous_fullorder PRIVATE
+  scenario.cpp
+)

@@ -1,0 +1,285 @@
+// Scenario loading: TOML -> flat key map -> schema check -> SI structs.
+#include "scenario/scenario.hpp"
+
+#include "common/error.hpp"
+
+#include <toml.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+namespace aqueous::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+using FlatMap = std::map<std::string, toml::value>;
+
+enum class Kind { Real, Bool, Text };
+enum class Range { Any, Positive, NonNegative, Fraction };
+
+struct KeySpec {
+  const char* key;
+  Kind kind;
+  Range range;
+};
+
+// The schema: every key a scenario may (and, after merging, must) contain.
+constexpr KeySpec kSchema[] = {
+    {"name", Kind::Text, Range::Any},
+    {"geometry.cornea_radius_mm", Kind::Real, Range::Positive},
+    {"geometry.chamber_height_mm", Kind::Real, Range::Positive},
+    {"geometry.lens_radius_mm", Kind::Real, Range::Positive},
+    {"geometry.iris_lens_channel_mm", Kind::Real, Range::Positive},
+    {"geometry.iris_thickness_mm", Kind::Real, Range::Positive},
+    {"geometry.pupil_radius_mm", Kind::Real, Range::Positive},
+    {"geometry.inlet_area_mm2", Kind::Real, Range::Positive},
+    {"geometry.tm_width_mm", Kind::Real, Range::Positive},
+    {"implant.enabled", Kind::Bool, Range::Any},
+    {"implant.length_mm", Kind::Real, Range::Positive},
+    {"implant.diameter_mm", Kind::Real, Range::Positive},
+    {"implant.angle_deg", Kind::Real, Range::Any},
+    {"implant.clearance_mm", Kind::Real, Range::Positive},
+    {"implant.porosity", Kind::Real, Range::Fraction},
+    {"mesh.preset", Kind::Text, Range::Any},
+    {"thermal.cornea_temperature_C", Kind::Real, Range::Any},
+    {"thermal.wall_temperature_C", Kind::Real, Range::Any},
+    {"thermal.reference_temperature_C", Kind::Real, Range::Any},
+    {"thermal.conductivity_W_m_K", Kind::Real, Range::Positive},
+    {"fluid.density_kg_m3", Kind::Real, Range::Positive},
+    {"fluid.viscosity_Pa_s", Kind::Real, Range::Positive},
+    {"fluid.thermal_expansion_1_K", Kind::Real, Range::NonNegative},
+    {"fluid.gravity_m_s2", Kind::Real, Range::NonNegative},
+    {"fluid.posture", Kind::Text, Range::Any},
+    {"fluid.inflow_ul_min", Kind::Real, Range::Positive},
+    {"fluid.iop_mmHg", Kind::Real, Range::NonNegative},
+    {"drug.dose_ug", Kind::Real, Range::Positive},
+    {"drug.molecular_weight_g_mol", Kind::Real, Range::Positive},
+    {"drug.temperature_C", Kind::Real, Range::Any},
+    {"drug.viscosity_mPa_s", Kind::Real, Range::Positive},
+};
+
+constexpr double kZeroCelsius_K = 273.15;
+constexpr double kPaPerMmHg = 133.322387415;
+
+const KeySpec* find_spec(const std::string& key) {
+  for (const auto& s : kSchema)
+    if (key == s.key) return &s;
+  return nullptr;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string suggestion(const std::string& key) {
+  const KeySpec* best = nullptr;
+  std::size_t best_d = 1000;
+  for (const auto& s : kSchema) {
+    const std::size_t d = edit_distance(key, s.key);
+    if (d < best_d) best_d = d, best = &s;
+  }
+  if (best && best_d <= 4) return std::string(" (did you mean '") + best->key + "'?)";
+  return " (the valid keys are those of data/scenarios/paper.toml)";
+}
+
+void flatten(const toml::value& table, const std::string& prefix, FlatMap& out) {
+  for (const auto& [k, v] : table.as_table()) {
+    const std::string key = prefix.empty() ? k : prefix + "." + k;
+    if (v.is_table())
+      flatten(v, key, out);
+    else
+      out[key] = v;
+  }
+}
+
+toml::value parse_file(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw InputError("scenario file '" + path.string() + "' does not exist or is not a file");
+  try {
+    return toml::parse(path.string());
+  } catch (const toml::syntax_error& e) {
+    std::string msg = e.what();
+    std::replace(msg.begin(), msg.end(), '\n', ' ');
+    throw InputError("scenario file '" + path.string() + "' is not valid TOML: " + msg);
+  } catch (const std::exception& e) {
+    throw InputError("cannot read scenario file '" + path.string() + "': " + e.what());
+  }
+}
+
+// Reads `path` and, recursively, the file it extends; later files override.
+void read_chain(const fs::path& path, FlatMap& flat, std::vector<std::string>& files, int depth) {
+  if (depth > 8) throw InputError("scenario file '" + path.string() + "': 'extends' chain deeper than 8 (a cycle?)");
+  const toml::value root = parse_file(path);
+  FlatMap own;
+  flatten(root, "", own);
+  if (auto it = own.find("extends"); it != own.end()) {
+    if (!it->second.is_string())
+      throw InputError("scenario key 'extends' in '" + path.string() + "' must be a file name string");
+    read_chain(path.parent_path() / std::string(it->second.as_string()), flat, files, depth + 1);
+    own.erase(it);
+  }
+  files.push_back(path.string());
+  for (auto& [k, v] : own) flat[k] = v;
+}
+
+toml::value parse_override_value(const std::string& text) {
+  try {
+    std::istringstream in("v = " + text);
+    const toml::value t = toml::parse(in, "--set");
+    return toml::find(t, "v");
+  } catch (const std::exception&) {
+    return toml::value(text);  // a bare word such as supine
+  }
+}
+
+std::string show(const toml::value& v) {
+  std::ostringstream os;
+  if (v.is_string())
+    os << std::string(v.as_string());
+  else
+    os << v;
+  return os.str();
+}
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::Real: return "a number";
+    case Kind::Bool: return "true or false";
+    case Kind::Text: return "a string";
+  }
+  return "?";
+}
+
+class Reader {
+public:
+  explicit Reader(const FlatMap& flat) : flat_(flat) {}
+
+  double real(const char* key) const {
+    const toml::value& v = get(key, Kind::Real);
+    const double x = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
+    const KeySpec* s = find_spec(key);
+    auto bad = [&](const char* what) {
+      return InputError("scenario key '" + std::string(key) + "' = " + show(v) + ": expected " + what);
+    };
+    if (!std::isfinite(x)) throw bad("a finite number");
+    if (s->range == Range::Positive && !(x > 0)) throw bad("a positive number");
+    if (s->range == Range::NonNegative && !(x >= 0)) throw bad("a number >= 0");
+    if (s->range == Range::Fraction && !(x > 0 && x < 1)) throw bad("a fraction in (0, 1)");
+    return x;
+  }
+  bool boolean(const char* key) const { return get(key, Kind::Bool).as_boolean(); }
+  std::string text(const char* key) const { return std::string(get(key, Kind::Text).as_string()); }
+
+private:
+  const toml::value& get(const char* key, Kind kind) const {
+    auto it = flat_.find(key);
+    if (it == flat_.end()) throw InputError("scenario is missing key '" + std::string(key) + "' (" + kind_name(kind) + ")");
+    const toml::value& v = it->second;
+    const bool ok = (kind == Kind::Real && (v.is_floating() || v.is_integer())) ||
+                    (kind == Kind::Bool && v.is_boolean()) || (kind == Kind::Text && v.is_string());
+    if (!ok)
+      throw InputError("scenario key '" + std::string(key) + "' = " + show(v) + ": expected " + kind_name(kind));
+    return v;
+  }
+  const FlatMap& flat_;
+};
+
+}  // namespace
+
+Eigen::Vector3d posture_gravity_direction(const std::string& posture) {
+  if (posture == "upright") return {-1.0, 0.0, 0.0};  // x is vertical, superior +x
+  if (posture == "supine") return {0.0, 0.0, -1.0};   // lying on the back: gravity along -optical axis
+  throw InputError("scenario key 'fluid.posture' = " + posture + ": expected 'upright' or 'supine'");
+}
+
+std::string resolve_scenario_path(const std::string& name_or_path) {
+  std::error_code ec;
+  if (fs::exists(name_or_path, ec)) return name_or_path;
+  const fs::path shipped = fs::path(AQUEOUS_DATA_DIR) / "scenarios" / (name_or_path + ".toml");
+  if (name_or_path.find('/') == std::string::npos && fs::exists(shipped, ec)) return shipped.string();
+  throw InputError("scenario '" + name_or_path + "' is neither a file nor a shipped scenario in " +
+                   (fs::path(AQUEOUS_DATA_DIR) / "scenarios").string());
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  Scenario sc;
+  FlatMap flat;
+  read_chain(fs::path(path), flat, sc.files, 0);
+
+  for (const auto& kv : flat)
+    if (!find_spec(kv.first))
+      throw InputError("unknown scenario key '" + kv.first + "' in '" + sc.files.back() + "'" + suggestion(kv.first));
+
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw InputError("--set '" + o + "': expected section.key=value");
+    const std::string key = o.substr(0, eq);
+    if (!find_spec(key)) throw InputError("--set: unknown scenario key '" + key + "'" + suggestion(key));
+    flat[key] = parse_override_value(o.substr(eq + 1));
+  }
+  for (const auto& [k, v] : flat) sc.raw[k] = show(v);
+
+  const Reader r(flat);
+  sc.name = r.text("name");
+
+  auto& g = sc.geometry;
+  g.cornea_radius_m = r.real("geometry.cornea_radius_mm") * 1e-3;
+  g.chamber_height_m = r.real("geometry.chamber_height_mm") * 1e-3;
+  g.lens_radius_m = r.real("geometry.lens_radius_mm") * 1e-3;
+  g.iris_lens_channel_m = r.real("geometry.iris_lens_channel_mm") * 1e-3;
+  g.iris_thickness_m = r.real("geometry.iris_thickness_mm") * 1e-3;
+  g.pupil_radius_m = r.real("geometry.pupil_radius_mm") * 1e-3;
+  g.inlet_area_m2 = r.real("geometry.inlet_area_mm2") * 1e-6;
+  g.tm_width_m = r.real("geometry.tm_width_mm") * 1e-3;
+  g.with_implant = r.boolean("implant.enabled");
+  g.implant_length_m = r.real("implant.length_mm") * 1e-3;
+  g.implant_diameter_m = r.real("implant.diameter_mm") * 1e-3;
+  g.implant_angle_deg = r.real("implant.angle_deg");
+  g.implant_clearance_m = r.real("implant.clearance_mm") * 1e-3;
+  sc.implant_porosity = r.real("implant.porosity");
+  sc.mesh_preset = r.text("mesh.preset");
+
+  auto& t = sc.thermal;
+  t.cornea_temperature_K = r.real("thermal.cornea_temperature_C") + kZeroCelsius_K;
+  t.wall_temperature_K = r.real("thermal.wall_temperature_C") + kZeroCelsius_K;
+  t.reference_temperature_K = r.real("thermal.reference_temperature_C") + kZeroCelsius_K;
+  t.conductivity_W_m_K = r.real("thermal.conductivity_W_m_K");
+  for (const char* key : {"thermal.cornea_temperature_C", "thermal.wall_temperature_C", "thermal.reference_temperature_C",
+                          "drug.temperature_C"})
+    if (r.real(key) <= -kZeroCelsius_K)
+      throw InputError("scenario key '" + std::string(key) + "' = " + sc.raw[key] + ": expected a temperature above absolute zero");
+
+  auto& f = sc.fluid;
+  f.density_kg_m3 = r.real("fluid.density_kg_m3");
+  f.viscosity_Pa_s = r.real("fluid.viscosity_Pa_s");
+  f.thermal_expansion_1_K = r.real("fluid.thermal_expansion_1_K");
+  f.gravity_m_s2 = r.real("fluid.gravity_m_s2");
+  f.posture = r.text("fluid.posture");
+  f.gravity_direction = posture_gravity_direction(f.posture);
+  f.inflow_m3_s = r.real("fluid.inflow_ul_min") * 1e-9 / 60.0;
+  f.iop_Pa = r.real("fluid.iop_mmHg") * kPaPerMmHg;
+
+  auto& d = sc.drug;
+  d.dose_kg = r.real("drug.dose_ug") * 1e-9;
+  d.molecular_weight_kg_mol = r.real("drug.molecular_weight_g_mol") * 1e-3;
+  d.temperature_K = r.real("drug.temperature_C") + kZeroCelsius_K;
+  d.viscosity_Pa_s = r.real("drug.viscosity_mPa_s") * 1e-3;
+  return sc;
+}
+
+}  // namespace aqueous::scenario

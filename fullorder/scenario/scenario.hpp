@@ -1,0 +1,73 @@
+#pragma once
+// Scenario: every physical parameter of a run, read from a TOML file in data/
+// (units in the key names, sources in the comments) and converted to SI here,
+// once, so that no other code sees millimetres, degrees Celsius or µL/min.
+//
+// A scenario file may `extends = "other.toml"` (path relative to itself); its
+// keys override the base. Command-line overrides `--set section.key=value`
+// are applied last. Unknown keys, wrong types and out-of-range values throw
+// aqueous::InputError naming the key, the value and what was expected.
+#include "mesh/anterior_segment_params.hpp"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace aqueous::scenario {
+
+/// Steady heat, eq. (3): Dirichlet values on the walls [K], conductivity.
+struct ThermalParams {
+  double cornea_temperature_K = 0;     ///< on `cornea`
+  double wall_temperature_K = 0;       ///< on every other wall (iris, lens, inlet, outlet)
+  double reference_temperature_K = 0;  ///< Boussinesq T_ref of eq. (1)
+  double conductivity_W_m_K = 0;       ///< k of eq. (3)
+};
+
+/// Aqueous humour and its circulation, eqs. (1)-(2).
+struct FluidParams {
+  double density_kg_m3 = 0;
+  double viscosity_Pa_s = 0;
+  double thermal_expansion_1_K = 0;
+  double gravity_m_s2 = 0;
+  std::string posture;                 ///< "upright" or "supine"
+  Eigen::Vector3d gravity_direction = Eigen::Vector3d::Zero();  ///< unit vector
+  double inflow_m3_s = 0;              ///< Q
+  double iop_Pa = 0;                   ///< static IOP at the outlet
+};
+
+/// Dissolved bimatoprost, eqs. (4)-(7).
+struct DrugParams {
+  double dose_kg = 0;
+  double molecular_weight_kg_mol = 0;
+  double temperature_K = 0;            ///< Stokes-Einstein temperature
+  double viscosity_Pa_s = 0;           ///< Stokes-Einstein viscosity
+};
+
+struct Scenario {
+  std::string name;
+  std::vector<std::string> files;      ///< scenario files read, base first
+  mesh::AnteriorSegmentParams geometry;
+  double implant_porosity = 0;
+  std::string mesh_preset;
+  ThermalParams thermal;
+  FluidParams fluid;
+  DrugParams drug;
+  /// The merged key = value pairs as given (user units), for provenance/echo.
+  std::map<std::string, std::string> raw;
+};
+
+/// Load a scenario file with overrides of the form "section.key=value".
+/// @throws InputError for a missing/unreadable file, a TOML syntax error, an
+///         unknown key, a wrong type or a value out of range.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Path of a shipped scenario by name ("paper", "physiological") or a path as is.
+std::string resolve_scenario_path(const std::string& name_or_path);
+
+/// Gravity direction of a named posture: upright = -x, supine = -z.
+/// @throws InputError for another name.
+Eigen::Vector3d posture_gravity_direction(const std::string& posture);
+
+}  // namespace aqueous::scenario

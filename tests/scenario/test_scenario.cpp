@@ -1,0 +1,119 @@
+// Scenario loading: SI conversion of the shipped files, inheritance, overrides,
+// and one clear error per kind of bad input.
+#include "common/error.hpp"
+#include "scenario/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+using aqueous::InputError;
+using aqueous::scenario::load_scenario;
+using aqueous::scenario::resolve_scenario_path;
+
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError thrown)";
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::path(AQUEOUS_TEST_OUTPUT_DIR) / "scenario";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+}  // namespace
+
+TEST(Scenario, PaperValuesInSI) {
+  const auto sc = load_scenario(resolve_scenario_path("paper"));
+  EXPECT_EQ(sc.name, "paper");
+  EXPECT_NEAR(sc.geometry.cornea_radius_m, 6.80e-3, 1e-15);
+  EXPECT_NEAR(sc.geometry.pupil_radius_m, 1.75e-3, 1e-15);
+  EXPECT_NEAR(sc.geometry.iris_lens_channel_m, 0.093e-3, 1e-15);
+  EXPECT_NEAR(sc.geometry.inlet_area_m2, 20.5e-6, 1e-15);
+  EXPECT_NEAR(sc.thermal.cornea_temperature_K, 310.15, 1e-12);
+  EXPECT_NEAR(sc.thermal.wall_temperature_K, 307.15, 1e-12);
+  // 2.5 uL/min = 2.5e-9 m^3 / 60 s; over 20.5 mm^2 that is the paper's v0 = 2.03 um/s.
+  EXPECT_NEAR(sc.fluid.inflow_m3_s, 4.1666666666666667e-11, 1e-24);
+  EXPECT_NEAR(sc.fluid.inflow_m3_s / sc.geometry.inlet_area_m2 * 1e6, 2.03, 0.005);
+  EXPECT_NEAR(sc.fluid.iop_Pa, 27 * 133.322387415, 1e-9);
+  EXPECT_NEAR(sc.fluid.gravity_direction.x(), -1.0, 0.0);
+  EXPECT_NEAR(sc.drug.dose_kg, 1e-8, 1e-20);
+  EXPECT_EQ(sc.mesh_preset, "fine");
+}
+
+TEST(Scenario, PhysiologicalInheritsAndFlipsTemperatures) {
+  const auto paper = load_scenario(resolve_scenario_path("paper"));
+  const auto phys = load_scenario(resolve_scenario_path("physiological"));
+  EXPECT_EQ(phys.name, "physiological");
+  EXPECT_NEAR(phys.thermal.cornea_temperature_K, paper.thermal.wall_temperature_K, 1e-12);
+  EXPECT_NEAR(phys.thermal.wall_temperature_K, paper.thermal.cornea_temperature_K, 1e-12);
+  EXPECT_NEAR(phys.geometry.lens_radius_m, paper.geometry.lens_radius_m, 0.0);
+  ASSERT_EQ(phys.files.size(), 2u);
+}
+
+TEST(Scenario, OverridesApplyWithTypes) {
+  const auto sc = load_scenario(resolve_scenario_path("paper"),
+                                {"geometry.pupil_radius_mm=2.0", "fluid.posture=supine", "implant.enabled=true",
+                                 "mesh.preset=\"tiny\"", "thermal.cornea_temperature_C=35"});
+  EXPECT_NEAR(sc.geometry.pupil_radius_m, 2.0e-3, 1e-15);
+  EXPECT_NEAR(sc.fluid.gravity_direction.z(), -1.0, 0.0);
+  EXPECT_TRUE(sc.geometry.with_implant);
+  EXPECT_EQ(sc.mesh_preset, "tiny");
+  EXPECT_NEAR(sc.thermal.cornea_temperature_K, 308.15, 1e-12);
+}
+
+TEST(Scenario, BadInputNamesTheKey) {
+  const auto paper = resolve_scenario_path("paper");
+  auto m = message_of([&] { load_scenario(paper, {"geometry.pupil_radiu_mm=2"}); });
+  EXPECT_NE(m.find("geometry.pupil_radiu_mm"), std::string::npos) << m;
+  EXPECT_NE(m.find("did you mean 'geometry.pupil_radius_mm'"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"geometry.pupil_radius_mm=abc"}); });
+  EXPECT_NE(m.find("geometry.pupil_radius_mm"), std::string::npos) << m;
+  EXPECT_NE(m.find("a number"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"geometry.iris_thickness_mm=-0.4"}); });
+  EXPECT_NE(m.find("geometry.iris_thickness_mm"), std::string::npos) << m;
+  EXPECT_NE(m.find("positive"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"geometry.iris_lens_channel_mm=0"}); });
+  EXPECT_NE(m.find("geometry.iris_lens_channel_mm"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"fluid.posture=sideways"}); });
+  EXPECT_NE(m.find("fluid.posture"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"implant.porosity=1.5"}); });
+  EXPECT_NE(m.find("implant.porosity"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario(paper, {"no_equals_sign"}); });
+  EXPECT_NE(m.find("no_equals_sign"), std::string::npos) << m;
+
+  m = message_of([&] { load_scenario("/nonexistent/scenario.toml"); });
+  EXPECT_NE(m.find("/nonexistent/scenario.toml"), std::string::npos) << m;
+}
+
+TEST(Scenario, FileErrorsNameTheFile) {
+  const auto bad_syntax = write_temp("bad_syntax.toml", "name = \"x\"\n[geometry\n");
+  auto m = message_of([&] { load_scenario(bad_syntax); });
+  EXPECT_NE(m.find("bad_syntax.toml"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << "one line: " << m;
+
+  const auto unknown = write_temp("unknown.toml", "extends = \"" + resolve_scenario_path("paper") +
+                                                      "\"\n[geometry]\ncornea_radius = 6.8\n");
+  m = message_of([&] { load_scenario(unknown); });
+  EXPECT_NE(m.find("geometry.cornea_radius"), std::string::npos) << m;
+
+  const auto missing = write_temp("missing.toml", "name = \"m\"\n");
+  m = message_of([&] { load_scenario(missing); });
+  EXPECT_NE(m.find("missing key"), std::string::npos) << m;
+}
