@@ -1,0 +1,642 @@
+// HDF5 writer and reader over the C API; see hdf5_file.hpp.
+//
+// Every HDF5 id lives in a Handle (RAII close). Failures are turned into
+// exceptions carrying the innermost message of HDF5's error stack; automatic
+// printing of that stack is disabled per thread (quiet()).
+//
+// Files are written with format bounds (v1.8, v1.8): readable by any HDF5 >= 1.8
+// (ParaView, h5py), and attributes may exceed 64 KiB (dense storage).
+#include "io/hdf5_file.hpp"
+
+#include "common/error.hpp"
+#include "io/atomic_file.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+#include <utility>
+
+namespace aqueous::io {
+namespace fs = std::filesystem;
+
+std::size_t n_elements(const Shape& shape) {
+  std::size_t n = 1;
+  for (std::size_t d : shape) n *= d;
+  return n;
+}
+
+namespace {
+
+// ---- HDF5 plumbing ---------------------------------------------------------
+
+/// Switches off HDF5's automatic error printing (per thread in thread-safe builds).
+void quiet() {
+  thread_local bool done = false;
+  if (!done) {
+    (void)H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    done = true;
+  }
+}
+
+herr_t innermost_error(unsigned n, const H5E_error2_t* err, void* client) {
+  if (n == 0 && err && err->desc) *static_cast<std::string*>(client) = err->desc;
+  return 0;
+}
+
+/// Most specific message of the current error stack, then clears it.
+std::string hdf5_detail() {
+  std::string msg;
+  (void)H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, innermost_error, &msg);
+  (void)H5Eclear2(H5E_DEFAULT);
+  return msg.empty() ? std::string("HDF5 error") : msg;
+}
+
+/// Owner of one HDF5 id.
+class Handle {
+public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  ~Handle() { reset(); }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), close_(o.close_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      close_ = o.close_;
+    }
+    return *this;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  void reset() noexcept {
+    if (id_ >= 0 && close_) (void)close_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  /// Closes now and reports failure (for the file, where close writes data).
+  bool close() {
+    const hid_t id = std::exchange(id_, H5I_INVALID_HID);
+    return id < 0 || !close_ || close_(id) >= 0;
+  }
+
+private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+/// "/a/b" from "a/b", "/a/b/", "a//b"; "/" for "" or "/".
+std::string normalize(std::string_view path) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < path.size()) {
+    while (i < path.size() && path[i] == '/') ++i;
+    const std::size_t j = std::min(path.find('/', i), path.size());
+    if (j > i) {
+      out += '/';
+      out += path.substr(i, j - i);
+    }
+    i = j;
+  }
+  return out.empty() ? std::string("/") : out;
+}
+
+std::string parent_of(const std::string& normalized) {
+  const std::size_t k = normalized.rfind('/');
+  return k == 0 ? std::string("/") : normalized.substr(0, k);
+}
+
+/// True if every component of a normalized path exists and resolves to an object.
+bool path_exists(hid_t file, const std::string& p) {
+  quiet();
+  if (p == "/") return true;
+  std::size_t k = 0;
+  while ((k = p.find('/', k + 1)) != std::string::npos) {
+    if (H5Lexists(file, p.substr(0, k).c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  if (H5Lexists(file, p.c_str(), H5P_DEFAULT) <= 0) return false;
+  const htri_t ok = H5Oexists_by_name(file, p.c_str(), H5P_DEFAULT);  // false for dangling links
+  (void)H5Eclear2(H5E_DEFAULT);
+  return ok > 0;
+}
+
+H5I_type_t object_type(hid_t file, const std::string& p) {
+  if (!path_exists(file, p)) return H5I_BADID;
+  Handle obj(H5Oopen(file, p.c_str(), H5P_DEFAULT), H5Oclose);
+  if (!obj.valid()) {
+    (void)H5Eclear2(H5E_DEFAULT);
+    return H5I_BADID;
+  }
+  return H5Iget_type(obj.get());
+}
+
+Handle file_access_plist() {
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  (void)H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
+  (void)H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18);
+#if H5_VERSION_GE(1, 10, 7)
+  // Use locks where the filesystem has them; do not fail where it has none (NFS, some containers).
+  (void)H5Pset_file_locking(fapl.get(), true, true);
+#endif
+  return fapl;
+}
+
+/// Extent of a dataspace: {} scalar, {0} null, dims otherwise.
+Shape extent(hid_t space) {
+  switch (H5Sget_simple_extent_type(space)) {
+    case H5S_SCALAR: return {};
+    case H5S_SIMPLE: {
+      const int rank = H5Sget_simple_extent_ndims(space);
+      std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
+      if (rank > 0) (void)H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+      return Shape(dims.begin(), dims.end());
+    }
+    default: return {0};
+  }
+}
+
+std::string shape_text(const Shape& s) {
+  if (s.empty()) return "scalar";
+  std::string t;
+  for (std::size_t d : s) t += (t.empty() ? "" : " x ") + std::to_string(d);
+  return t;
+}
+
+enum class Kind { f64, i64, i32 };
+
+hid_t file_type(Kind k) {
+  switch (k) {
+    case Kind::f64: return H5T_IEEE_F64LE;
+    case Kind::i64: return H5T_STD_I64LE;
+    case Kind::i32: return H5T_STD_I32LE;
+  }
+  return H5T_IEEE_F64LE;
+}
+
+hid_t memory_type(Kind k) {
+  switch (k) {
+    case Kind::f64: return H5T_NATIVE_DOUBLE;
+    case Kind::i64: return H5T_NATIVE_INT64;
+    case Kind::i32: return H5T_NATIVE_INT32;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+/// Chunk of whole rows, about 512 KiB.
+std::vector<hsize_t> chunk_dims(const Shape& shape, std::size_t element_size) {
+  std::vector<hsize_t> chunk(shape.begin(), shape.end());
+  std::size_t row = element_size;
+  for (std::size_t d = 1; d < shape.size(); ++d) row *= shape[d];
+  const std::size_t target_bytes = 512 * 1024;
+  chunk[0] = std::clamp<std::size_t>(target_bytes / std::max<std::size_t>(row, 1), 1, shape[0]);
+  return chunk;
+}
+
+}  // namespace
+
+// ---- Writer -------------------------------------------------------------------
+
+struct Hdf5Writer::Impl {
+  AtomicFile atomic;  // declared first: destroyed after the file is closed
+  Handle file;
+
+  explicit Impl(fs::path p) : atomic(std::move(p)) {}
+
+  hid_t id() const {
+    quiet();  // per thread: the writer may be used from another thread than its creator
+    if (!file.valid())
+      throw std::logic_error("Hdf5Writer: '" + atomic.path().string() + "' is already committed");
+    return file.get();
+  }
+  std::string in_file() const { return " in '" + atomic.path().string() + "'"; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError("cannot write " + what + in_file() + ": " + hdf5_detail());
+  }
+
+  void create_group(const std::string& p) {
+    if (p == "/") return;
+    std::size_t k = 0;
+    do {
+      k = p.find('/', k + 1);
+      const std::string prefix = p.substr(0, k);
+      const H5I_type_t type = object_type(id(), prefix);
+      if (type == H5I_GROUP) continue;
+      if (type != H5I_BADID)
+        throw std::invalid_argument("HDF5 path '" + prefix + "'" + in_file() + " exists and is not a group");
+      Handle g(H5Gcreate2(id(), prefix.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      if (!g.valid()) fail("group '" + prefix + "'");
+    } while (k != std::string::npos);
+  }
+
+  void write(std::string_view name, const void* data, std::size_t n, std::size_t element_size, Kind kind,
+             const Shape& shape, const DatasetOptions& opts) {
+    const std::string p = normalize(name);
+    if (p == "/") throw std::invalid_argument("Hdf5Writer: a dataset needs a name");
+    if (n_elements(shape) != n)
+      throw std::invalid_argument("dataset '" + p + "'" + in_file() + ": shape " + shape_text(shape) + " has " +
+                                  std::to_string(n_elements(shape)) + " elements but " + std::to_string(n) +
+                                  " values were given");
+    if (path_exists(id(), p)) throw std::invalid_argument("dataset '" + p + "'" + in_file() + " already exists");
+    create_group(parent_of(p));
+
+    const std::vector<hsize_t> dims(shape.begin(), shape.end());
+    Handle space(shape.empty() ? H5Screate(H5S_SCALAR)
+                               : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                 H5Sclose);
+    if (!space.valid()) fail("dataset '" + p + "'");
+
+    Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    using C = DatasetOptions::Compression;
+    bool compress = opts.compression == C::deflate ||
+                    (opts.compression == C::automatic && n >= DatasetOptions::auto_compress_min_elements);
+    if (compress && H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0) {
+      if (opts.compression == C::deflate)
+        throw std::runtime_error("HDF5 library has no deflate filter (dataset '" + p + "')");
+      compress = false;
+    }
+    if (compress && !shape.empty() && n > 0) {
+      const auto chunk = chunk_dims(shape, element_size);
+      if (H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()) < 0 ||
+          H5Pset_shuffle(dcpl.get()) < 0 ||
+          H5Pset_deflate(dcpl.get(), static_cast<unsigned>(std::clamp(opts.deflate_level, 1, 9))) < 0)
+        fail("dataset '" + p + "'");
+    }
+    Handle ds(H5Dcreate2(id(), p.c_str(), file_type(kind), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+              H5Dclose);
+    if (!ds.valid()) fail("dataset '" + p + "'");
+    if (n > 0 && H5Dwrite(ds.get(), memory_type(kind), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+      fail("dataset '" + p + "'");
+  }
+
+  /// Opens an object for attributes and removes an existing attribute of that name.
+  Handle attribute_target(std::string_view object, std::string_view name) {
+    const std::string p = normalize(object);
+    if (!path_exists(id(), p))
+      throw std::invalid_argument("cannot set attribute '" + std::string(name) + "': no object '" + p + "'" +
+                                  in_file());
+    Handle obj(H5Oopen(id(), p.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!obj.valid()) fail("object '" + p + "'");
+    const std::string n(name);
+    if (H5Aexists(obj.get(), n.c_str()) > 0 && H5Adelete(obj.get(), n.c_str()) < 0)
+      fail("attribute '" + n + "' of '" + p + "'");
+    return obj;
+  }
+
+  void write_attribute(std::string_view object, std::string_view name, hid_t ftype, hid_t mtype, hid_t space,
+                       const void* buf) {
+    Handle obj = attribute_target(object, name);
+    const std::string n(name);
+    const std::string what = "attribute '" + n + "' of '" + normalize(object) + "'";
+    Handle attr(H5Acreate2(obj.get(), n.c_str(), ftype, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    if (!attr.valid()) fail(what);
+    if (H5Awrite(attr.get(), mtype, buf) < 0) fail(what);
+  }
+};
+
+Hdf5Writer::Hdf5Writer(fs::path path) : impl_(std::make_unique<Impl>(std::move(path))) {
+  quiet();
+  const fs::path& final_path = impl_->atomic.path();
+  const fs::path folder = final_path.parent_path();
+  std::error_code ec;
+  if (!folder.empty() && !fs::is_directory(folder, ec))
+    throw InputError("cannot create HDF5 file '" + final_path.string() + "': folder '" + folder.string() +
+                     "' does not exist");
+  Handle fapl = file_access_plist();
+  impl_->file = Handle(H5Fcreate(impl_->atomic.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+                       H5Fclose);
+  if (!impl_->file.valid())
+    throw InputError("cannot create HDF5 file '" + final_path.string() + "': " + hdf5_detail());
+}
+
+Hdf5Writer::~Hdf5Writer() = default;
+Hdf5Writer::Hdf5Writer(Hdf5Writer&&) noexcept = default;
+Hdf5Writer& Hdf5Writer::operator=(Hdf5Writer&&) noexcept = default;
+
+const fs::path& Hdf5Writer::path() const { return impl_->atomic.path(); }
+
+void Hdf5Writer::create_group(std::string_view group) { impl_->create_group(normalize(group)); }
+
+bool Hdf5Writer::exists(std::string_view object) const { return path_exists(impl_->id(), normalize(object)); }
+
+void Hdf5Writer::write(std::string_view dataset, std::span<const double> data, const DatasetOptions& opts) {
+  write(dataset, data, Shape{data.size()}, opts);
+}
+void Hdf5Writer::write(std::string_view dataset, std::span<const std::int64_t> data, const DatasetOptions& opts) {
+  write(dataset, data, Shape{data.size()}, opts);
+}
+void Hdf5Writer::write(std::string_view dataset, std::span<const std::int32_t> data, const DatasetOptions& opts) {
+  write(dataset, data, Shape{data.size()}, opts);
+}
+void Hdf5Writer::write(std::string_view dataset, std::span<const double> data, const Shape& shape,
+                       const DatasetOptions& opts) {
+  impl_->write(dataset, data.data(), data.size(), sizeof(double), Kind::f64, shape, opts);
+}
+void Hdf5Writer::write(std::string_view dataset, std::span<const std::int64_t> data, const Shape& shape,
+                       const DatasetOptions& opts) {
+  impl_->write(dataset, data.data(), data.size(), sizeof(std::int64_t), Kind::i64, shape, opts);
+}
+void Hdf5Writer::write(std::string_view dataset, std::span<const std::int32_t> data, const Shape& shape,
+                       const DatasetOptions& opts) {
+  impl_->write(dataset, data.data(), data.size(), sizeof(std::int32_t), Kind::i32, shape, opts);
+}
+
+void Hdf5Writer::set_attribute(std::string_view object, std::string_view name, double value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  impl_->write_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(), &value);
+}
+
+void Hdf5Writer::set_int_attribute(std::string_view object, std::string_view name, std::int64_t value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  impl_->write_attribute(object, name, H5T_STD_I64LE, H5T_NATIVE_INT64, space.get(), &value);
+}
+
+void Hdf5Writer::set_attribute(std::string_view object, std::string_view name, std::string_view value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  (void)H5Tset_size(type.get(), H5T_VARIABLE);
+  (void)H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  const std::string text(value);
+  const char* ptr = text.c_str();
+  impl_->write_attribute(object, name, type.get(), type.get(), space.get(), &ptr);
+}
+
+void Hdf5Writer::set_attribute(std::string_view object, std::string_view name, std::span<const double> values) {
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  const double dummy = 0.0;  // HDF5 rejects a null buffer even for zero elements
+  impl_->write_attribute(object, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space.get(),
+                         values.empty() ? &dummy : values.data());
+}
+
+void Hdf5Writer::flush() {
+  if (H5Fflush(impl_->id(), H5F_SCOPE_GLOBAL) < 0) impl_->fail("(flush)");
+}
+
+void Hdf5Writer::commit() {
+  (void)impl_->id();  // throws if already committed
+  if (!impl_->file.close())
+    throw InputError("cannot write HDF5 file '" + path().string() + "': " + hdf5_detail());
+  impl_->atomic.commit();
+}
+
+bool Hdf5Writer::committed() const { return impl_->atomic.committed(); }
+
+// ---- Reader -------------------------------------------------------------------
+
+struct Hdf5Reader::Impl {
+  fs::path path;
+  Handle file;
+
+  std::string in_file() const { return " in '" + path.string() + "'"; }
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError("cannot read " + what + in_file() + ": " + hdf5_detail());
+  }
+
+  Handle open_object(std::string_view object, const char* kind) const {
+    quiet();
+    const std::string p = normalize(object);
+    if (!path_exists(file.get(), p)) throw InputError(std::string(kind) + " '" + p + "' not found" + in_file());
+    Handle obj(H5Oopen(file.get(), p.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!obj.valid()) fail(std::string(kind) + " '" + p + "'");
+    return obj;
+  }
+
+  Handle open_dataset(std::string_view name) const {
+    Handle obj = open_object(name, "dataset");
+    if (H5Iget_type(obj.get()) != H5I_DATASET)
+      throw InputError("'" + normalize(name) + "'" + in_file() + " is a group, not a dataset");
+    return obj;
+  }
+
+  struct Opened {
+    Handle ds, type, space;
+    H5T_class_t cls;
+    Shape shape;
+  };
+
+  /// Opens a numeric dataset; `integers` rejects floating-point data.
+  Opened open_numeric(std::string_view name, bool integers) const {
+    Opened o;
+    o.ds = open_dataset(name);
+    o.type = Handle(H5Dget_type(o.ds.get()), H5Tclose);
+    o.space = Handle(H5Dget_space(o.ds.get()), H5Sclose);
+    if (!o.type.valid() || !o.space.valid()) fail("dataset '" + normalize(name) + "'");
+    o.cls = H5Tget_class(o.type.get());
+    const std::string what = "dataset '" + normalize(name) + "'" + in_file();
+    if (o.cls != H5T_INTEGER && o.cls != H5T_FLOAT) throw InputError(what + " is not numeric");
+    if (integers && o.cls == H5T_FLOAT) throw InputError(what + " holds floating-point values, expected integers");
+    o.shape = extent(o.space.get());
+    return o;
+  }
+
+  template <class T>
+  Array<T> read(std::string_view name, hid_t mem_type) const {
+    Opened o = open_numeric(name, std::is_integral_v<T>);
+    Array<T> a{o.shape, std::vector<T>(n_elements(o.shape))};
+    if (!a.data.empty() && H5Dread(o.ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()) < 0)
+      fail("dataset '" + normalize(name) + "'");
+    return a;
+  }
+
+  struct OpenedAttribute {
+    Handle attr, type, space;
+    H5T_class_t cls;
+    std::size_t n;
+    std::string label;  // "attribute 'a' of '/x'"
+    std::string what;   // label + " in '<file>'"
+  };
+
+  OpenedAttribute open_attribute(std::string_view object, std::string_view name) const {
+    Handle obj = open_object(object, "object");
+    const std::string n(name);
+    OpenedAttribute a;
+    a.label = "attribute '" + n + "' of '" + normalize(object) + "'";
+    a.what = a.label + in_file();
+    if (H5Aexists(obj.get(), n.c_str()) <= 0) throw InputError(a.what + " not found");
+    a.attr = Handle(H5Aopen(obj.get(), n.c_str(), H5P_DEFAULT), H5Aclose);
+    if (!a.attr.valid()) fail("attribute '" + n + "'");
+    a.type = Handle(H5Aget_type(a.attr.get()), H5Tclose);
+    a.space = Handle(H5Aget_space(a.attr.get()), H5Sclose);
+    if (!a.type.valid() || !a.space.valid()) fail("attribute '" + n + "'");
+    a.cls = H5Tget_class(a.type.get());
+    const hssize_t np = H5Sget_simple_extent_npoints(a.space.get());
+    a.n = np > 0 ? static_cast<std::size_t>(np) : 0;
+    return a;
+  }
+};
+
+Hdf5Reader::Hdf5Reader(fs::path path) : impl_(std::make_unique<Impl>()) {
+  quiet();
+  impl_->path = std::move(path);
+  const std::string p = impl_->path.string();
+  const auto fail = [&](const std::string& reason) {
+    throw InputError("cannot read HDF5 file '" + p + "': " + reason);
+  };
+  std::error_code ec;
+  if (!fs::exists(impl_->path, ec)) fail("no such file");
+  if (fs::is_directory(impl_->path, ec)) fail("it is a folder");
+  {
+    std::ifstream probe(impl_->path, std::ios::binary);
+    if (!probe) fail(std::strerror(errno));
+  }
+  const htri_t is_hdf5 = H5Fis_hdf5(p.c_str());
+  if (is_hdf5 == 0) fail("not an HDF5 file");
+  if (is_hdf5 < 0) fail(hdf5_detail());
+  Handle fapl = file_access_plist();
+  impl_->file = Handle(H5Fopen(p.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!impl_->file.valid()) fail(hdf5_detail());
+}
+
+Hdf5Reader::~Hdf5Reader() = default;
+Hdf5Reader::Hdf5Reader(Hdf5Reader&&) noexcept = default;
+Hdf5Reader& Hdf5Reader::operator=(Hdf5Reader&&) noexcept = default;
+
+const fs::path& Hdf5Reader::path() const { return impl_->path; }
+
+bool Hdf5Reader::exists(std::string_view object) const { return path_exists(impl_->file.get(), normalize(object)); }
+bool Hdf5Reader::is_group(std::string_view object) const {
+  return object_type(impl_->file.get(), normalize(object)) == H5I_GROUP;
+}
+bool Hdf5Reader::is_dataset(std::string_view object) const {
+  return object_type(impl_->file.get(), normalize(object)) == H5I_DATASET;
+}
+
+std::vector<std::string> Hdf5Reader::list(std::string_view group) const {
+  Handle obj = impl_->open_object(group, "group");
+  if (H5Iget_type(obj.get()) != H5I_GROUP)
+    throw InputError("'" + normalize(group) + "'" + impl_->in_file() + " is a dataset, not a group");
+  H5G_info_t info;
+  if (H5Gget_info(obj.get(), &info) < 0) impl_->fail("group '" + normalize(group) + "'");
+  std::vector<std::string> names;
+  names.reserve(info.nlinks);
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len = H5Lget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) impl_->fail("group '" + normalize(group) + "'");
+    std::string name(static_cast<std::size_t>(len), '\0');
+    (void)H5Lget_name_by_idx(obj.get(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size() + 1,
+                             H5P_DEFAULT);
+    names.push_back(std::move(name));
+  }
+  return names;
+}
+
+Shape Hdf5Reader::shape(std::string_view dataset) const {
+  Handle ds = impl_->open_dataset(dataset);
+  Handle space(H5Dget_space(ds.get()), H5Sclose);
+  if (!space.valid()) impl_->fail("dataset '" + normalize(dataset) + "'");
+  return extent(space.get());
+}
+
+Array<double> Hdf5Reader::read_double(std::string_view dataset) const {
+  return impl_->read<double>(dataset, H5T_NATIVE_DOUBLE);
+}
+
+Array<std::int64_t> Hdf5Reader::read_int64(std::string_view dataset) const {
+  return impl_->read<std::int64_t>(dataset, H5T_NATIVE_INT64);
+}
+
+Array<std::int32_t> Hdf5Reader::read_int32(std::string_view dataset) const {
+  // Read wide and check: HDF5's own conversion would clip out-of-range values silently.
+  Array<std::int64_t> wide = read_int64(dataset);
+  Array<std::int32_t> a{wide.shape, std::vector<std::int32_t>(wide.data.size())};
+  for (std::size_t i = 0; i < wide.data.size(); ++i) {
+    const std::int64_t v = wide.data[i];
+    if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
+      throw InputError("dataset '" + normalize(dataset) + "'" + impl_->in_file() + ": value " + std::to_string(v) +
+                       " does not fit a 32-bit integer");
+    a.data[i] = static_cast<std::int32_t>(v);
+  }
+  return a;
+}
+
+void Hdf5Reader::read_into(std::string_view dataset, std::span<double> out) const {
+  Impl::Opened o = impl_->open_numeric(dataset, false);
+  const std::size_t n = n_elements(o.shape);
+  if (n != out.size())
+    throw InputError("dataset '" + normalize(dataset) + "'" + impl_->in_file() + " has " + std::to_string(n) +
+                     " values (" + shape_text(o.shape) + "), expected " + std::to_string(out.size()));
+  if (n > 0 && H5Dread(o.ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    impl_->fail("dataset '" + normalize(dataset) + "'");
+}
+
+bool Hdf5Reader::has_attribute(std::string_view object, std::string_view name) const {
+  const std::string p = normalize(object);
+  if (!path_exists(impl_->file.get(), p)) return false;
+  Handle obj(H5Oopen(impl_->file.get(), p.c_str(), H5P_DEFAULT), H5Oclose);
+  return obj.valid() && H5Aexists(obj.get(), std::string(name).c_str()) > 0;
+}
+
+namespace {
+herr_t collect_attribute_name(hid_t, const char* name, const H5A_info_t*, void* client) {
+  static_cast<std::vector<std::string>*>(client)->emplace_back(name);
+  return 0;
+}
+}  // namespace
+
+std::vector<std::string> Hdf5Reader::attribute_names(std::string_view object) const {
+  Handle obj = impl_->open_object(object, "object");
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  if (H5Aiterate2(obj.get(), H5_INDEX_NAME, H5_ITER_INC, &idx, collect_attribute_name, &names) < 0)
+    impl_->fail("attributes of '" + normalize(object) + "'");
+  return names;
+}
+
+std::vector<double> Hdf5Reader::attribute_doubles(std::string_view object, std::string_view name) const {
+  Impl::OpenedAttribute a = impl_->open_attribute(object, name);
+  if (a.cls != H5T_FLOAT && a.cls != H5T_INTEGER) throw InputError(a.what + " is not numeric");
+  std::vector<double> v(a.n);
+  if (a.n > 0 && H5Aread(a.attr.get(), H5T_NATIVE_DOUBLE, v.data()) < 0) impl_->fail(a.label);
+  return v;
+}
+
+double Hdf5Reader::attribute_double(std::string_view object, std::string_view name) const {
+  const std::vector<double> v = attribute_doubles(object, name);
+  if (v.size() != 1)
+    throw InputError("attribute '" + std::string(name) + "' of '" + normalize(object) + "'" + impl_->in_file() +
+                     " has " + std::to_string(v.size()) + " values, expected one");
+  return v[0];
+}
+
+std::int64_t Hdf5Reader::attribute_int64(std::string_view object, std::string_view name) const {
+  Impl::OpenedAttribute a = impl_->open_attribute(object, name);
+  if (a.cls != H5T_INTEGER) throw InputError(a.what + " is not an integer");
+  if (a.n != 1) throw InputError(a.what + " has " + std::to_string(a.n) + " values, expected one");
+  std::int64_t v = 0;
+  if (H5Aread(a.attr.get(), H5T_NATIVE_INT64, &v) < 0) impl_->fail(a.label);
+  return v;
+}
+
+std::string Hdf5Reader::attribute_string(std::string_view object, std::string_view name) const {
+  Impl::OpenedAttribute a = impl_->open_attribute(object, name);
+  if (a.cls != H5T_STRING) throw InputError(a.what + " is not a string");
+  if (a.n != 1) throw InputError(a.what + " has " + std::to_string(a.n) + " values, expected one");
+  if (H5Tis_variable_str(a.type.get()) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    (void)H5Tset_size(mem.get(), H5T_VARIABLE);
+    (void)H5Tset_cset(mem.get(), H5Tget_cset(a.type.get()));
+    char* buf = nullptr;
+    if (H5Aread(a.attr.get(), mem.get(), &buf) < 0) impl_->fail(a.label);
+    std::string s = buf ? buf : "";
+    if (buf) (void)H5free_memory(buf);
+    return s;
+  }
+  const std::size_t size = H5Tget_size(a.type.get());
+  std::string buf(size, '\0');
+  if (size > 0 && H5Aread(a.attr.get(), a.type.get(), buf.data()) < 0) impl_->fail(a.label);
+  buf.resize(std::strlen(buf.c_str()));                      // NULLTERM / NULLPAD
+  if (H5Tget_strpad(a.type.get()) == H5T_STR_SPACEPAD)       // Fortran-style
+    buf.erase(buf.find_last_not_of(' ') + 1);
+  return buf;
+}
+
+}  // namespace aqueous::io
