@@ -6,9 +6,10 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build}"
 
+# OpenBLAS replaces the reference BLAS under CHOLMOD (supernodal Cholesky ~10x faster).
 packages=(
   build-essential cmake pkg-config ccache
-  libeigen3-dev libspectra-dev libsundials-dev libhdf5-dev libsuitesparse-dev
+  libopenblas0-pthread libeigen3-dev libspectra-dev libsundials-dev libhdf5-dev libsuitesparse-dev
   libgmsh-dev libgtest-dev libcli11-dev libtoml11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib python3-h5py
 )

@@ -1,5 +1,11 @@
 # The single user-facing executable: thin subcommands over the libraries.
 add_executable(aqueous
   main.cpp
+  common_options.cpp
+  pipeline.cpp
+  cmd_run.cpp
+  cmd_mesh.cpp
+  cmd_heat.cpp
+  cmd_bench.cpp
 )
 target_link_libraries(aqueous PRIVATE aqueous_fullorder CLI11::CLI11)

@@ -16,7 +16,7 @@ struct AnteriorSegmentParams {
   double pupil_radius_m = 1.75e-3;        ///< geometry.pupil_radius_mm (Table 1)
   double inlet_area_m2 = 20.5e-6;         ///< geometry.inlet_area_mm2: ciliary inflow face, Q/v0 = (2.5 uL/min)/(2.03 um/s)
   double tm_width_m = 0.5e-3;             ///< geometry.tm_width_mm: radial extent of the TM wedge (TM length ~0.5 mm, Fernandez-Vigo 2015)
-  bool with_implant = false;              ///< add the Durysta rod as its own porous volume (implant scenarios)
+  bool with_implant = false;              ///< implant.enabled: add the Durysta rod as its own porous volume
   double implant_length_m = 1.0e-3;       ///< implant.length_mm (Durysta rod, ~1 mm; see docs/geometry.md)
   double implant_diameter_m = 0.2e-3;     ///< implant.diameter_mm (~0.2 mm)
   double implant_angle_deg = 0.0;         ///< implant.angle_deg: 0 = inferior (-x, 6 o'clock), positive towards +y

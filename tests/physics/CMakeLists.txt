@@ -1,1 +1,1 @@
-# tests for fullorder/physics
+aqueous_add_test(tests_physics test_heat.cpp)

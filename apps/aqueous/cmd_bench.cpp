@@ -1,0 +1,108 @@
+// aqueous bench mesh: wall time and peak memory of meshing each preset.
+//
+// Each preset runs in a child process (`aqueous mesh ...`) so that its peak
+// resident memory is its own (getrusage of the child via wait4), not the
+// running maximum of one long process.
+#include "common/error.hpp"
+#include "common_options.hpp"
+#include "io/atomic_file.hpp"
+#include "io/json_output.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace aqueous::app {
+namespace {
+
+struct ChildResult {
+  int exit_code = -1;
+  double wall_s = 0;
+  double peak_rss_mb = 0;
+};
+
+ChildResult run_child(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  Stopwatch clock;
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execv("/proc/self/exe", argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  ChildResult r;
+  r.wall_s = clock.seconds();
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  return r;
+}
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& root) {
+  auto* bench = root.add_subcommand("bench", "benchmarks: wall time and peak memory on named presets");
+  bench->require_subcommand(1);
+  auto* mesh = bench->add_subcommand("mesh", "time and peak memory of meshing each preset (one child process each)");
+  struct Options {
+    std::string presets = "tiny,coarse,normal";
+    std::string config = "paper";
+    std::string out_dir = "out/bench";
+  };
+  auto opts = std::make_shared<Options>();
+  mesh->add_option("--presets", opts->presets, "comma-separated mesh presets")->capture_default_str();
+  mesh->add_option("--config", opts->config, "scenario name or path")->capture_default_str();
+  mesh->add_option("--out", opts->out_dir, "folder for the meshes and bench_mesh.{csv,json}")->capture_default_str();
+  mesh->footer("Example: aqueous bench mesh --presets tiny,coarse,normal,fine --out out/bench");
+
+  Command c;
+  c.app = bench;
+  c.run = [opts]() {
+    const auto& [presets, config, out_dir] = *opts;
+    io::ensure_output_dir(out_dir);
+    nlohmann::json rows = nlohmann::json::array();
+    io::CsvWriter csv(out_dir + "/bench_mesh.csv", {"preset", "elements", "nodes", "wall_s", "peak_rss_mb"});
+    std::printf("%-8s %10s %10s %9s %12s\n", "preset", "elements", "nodes", "wall_s", "peak_rss_MB");
+    for (const auto& p : split_csv(presets)) {
+      const std::string dir = out_dir + "/" + p;
+      const ChildResult r = run_child({"aqueous", "mesh", "--config", config, "--preset", p, "--out", dir, "--quiet"});
+      if (r.exit_code != 0)
+        throw InputError("bench: 'aqueous mesh --preset " + p + "' failed with exit code " + std::to_string(r.exit_code));
+      std::ifstream in(dir + "/mesh_summary.json");
+      const nlohmann::json s = nlohmann::json::parse(in);
+      const long elements = s.at("elements").get<long>(), nodes = s.at("nodes").get<long>();
+      std::printf("%-8s %10ld %10ld %9.2f %12.1f\n", p.c_str(), elements, nodes, r.wall_s, r.peak_rss_mb);
+      std::fflush(stdout);
+      csv.add_row({io::CsvCell(p), static_cast<double>(elements), static_cast<double>(nodes), r.wall_s, r.peak_rss_mb});
+      rows.push_back({{"preset", p}, {"elements", elements}, {"nodes", nodes}, {"wall_s", r.wall_s},
+                      {"peak_rss_mb", r.peak_rss_mb}});
+    }
+    csv.commit();
+    io::write_json_atomic(out_dir + "/bench_mesh.json", nlohmann::json{{"benchmark", "mesh"}, {"rows", rows}});
+    std::printf("bench: wrote %s/bench_mesh.csv and .json\n", out_dir.c_str());
+    return 0;
+  };
+  return c;
+}
+
+}  // namespace aqueous::app

@@ -1,0 +1,38 @@
+# Smoke tests of the `aqueous` executable: the sample runs shown in --help (on
+# the tiny mesh) and the one-line / exit-code-2 contract for bad input.
+set(AQ $<TARGET_FILE:aqueous>)
+set(SMOKE ${CMAKE_CURRENT_BINARY_DIR}/smoke)
+set(EXPECT ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.sh)
+
+add_test(NAME app.help COMMAND ${AQ} --help)
+foreach(cmd run mesh heat)
+  add_test(NAME app.${cmd}.help COMMAND ${AQ} ${cmd} --help)
+endforeach()
+add_test(NAME app.bench.mesh.help COMMAND ${AQ} bench mesh --help)
+
+add_test(NAME app.run.tiny COMMAND ${AQ} run --config paper --preset tiny --quiet --out ${SMOKE}/run-tiny)
+add_test(NAME app.heat.physiological.tiny
+         COMMAND ${AQ} heat --config physiological --preset tiny --quiet --out ${SMOKE}/heat-tiny)
+add_test(NAME app.mesh.implant.tiny
+         COMMAND ${AQ} mesh --config paper --preset tiny --set implant.enabled=true --quiet --out ${SMOKE}/mesh-implant)
+add_test(NAME app.figures.run.tiny COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/figures.py ${SMOKE}/run-tiny)
+set_tests_properties(app.figures.run.tiny PROPERTIES DEPENDS app.run.tiny)
+
+# Bad input: one line naming the key/path, exit code 2, nothing written.
+add_test(NAME app.bad.unknown_key COMMAND ${EXPECT} 2 "geometry.pupil_radiu_mm" "${SMOKE}/bad1/*" --
+         ${AQ} mesh --preset tiny --set geometry.pupil_radiu_mm=2 --out ${SMOKE}/bad1)
+add_test(NAME app.bad.pupil_too_large COMMAND ${EXPECT} 2 "geometry.pupil_radius_mm" "${SMOKE}/bad2/mesh.msh*" --
+         ${AQ} mesh --preset tiny --set geometry.pupil_radius_mm=6 --out ${SMOKE}/bad2)
+add_test(NAME app.bad.negative_length COMMAND ${EXPECT} 2 "geometry.iris_thickness_mm" "${SMOKE}/bad3/*" --
+         ${AQ} mesh --preset tiny --set geometry.iris_thickness_mm=-1 --out ${SMOKE}/bad3)
+add_test(NAME app.bad.wrong_type COMMAND ${EXPECT} 2 "a number" "${SMOKE}/bad4/*" --
+         ${AQ} mesh --preset tiny --set geometry.lens_radius_mm=big --out ${SMOKE}/bad4)
+add_test(NAME app.bad.missing_config COMMAND ${EXPECT} 2 "no_such.toml" "${SMOKE}/bad5/*" --
+         ${AQ} mesh --config no_such.toml --out ${SMOKE}/bad5)
+add_test(NAME app.bad.unknown_preset COMMAND ${EXPECT} 2 "huge" "${SMOKE}/bad6/mesh.msh*" --
+         ${AQ} mesh --preset huge --out ${SMOKE}/bad6)
+add_test(NAME app.bad.implant_too_long COMMAND ${EXPECT} 2 "implant" "${SMOKE}/bad7/mesh.msh*" --
+         ${AQ} mesh --preset tiny --set implant.enabled=true --set implant.length_mm=9 --out ${SMOKE}/bad7)
+add_test(NAME app.bad.unwritable_out COMMAND ${EXPECT} 2 "/proc/aqueous-out" - --
+         ${AQ} mesh --preset tiny --out /proc/aqueous-out)
+add_test(NAME app.bad.unknown_option COMMAND ${EXPECT} 2 - - -- ${AQ} mesh --bogus)
