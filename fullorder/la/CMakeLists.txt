@@ -1,3 +1,7 @@
 target_sources(aqueous_fullorder PRIVATE
   sparse_solver.cpp
 )
+# saddle-point solvers (direct bordered LU, Schur-complement PCG)
+target_sources(aqueous_fullorder PRIVATE
+  saddle_point.cpp
+)
