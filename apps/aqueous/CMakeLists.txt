@@ -3,9 +3,12 @@ add_executable(aqueous
   main.cpp
   common_options.cpp
   pipeline.cpp
+  pipeline_flow.cpp
+  field_helpers.cpp
   cmd_run.cpp
   cmd_mesh.cpp
   cmd_heat.cpp
+  cmd_flow.cpp
   cmd_bench.cpp
 )
 target_link_libraries(aqueous PRIVATE aqueous_fullorder CLI11::CLI11)

@@ -49,6 +49,7 @@ struct Command {
 
 Command add_mesh_command(CLI::App& root);
 Command add_heat_command(CLI::App& root);
+Command add_flow_command(CLI::App& root);
 Command add_run_command(CLI::App& root);
 Command add_bench_command(CLI::App& root);
 

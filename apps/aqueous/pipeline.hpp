@@ -4,7 +4,9 @@
 // (atomically) and returns what the next step and the summary need.
 #include "fem/fe_space.hpp"
 #include "mesh/anterior_segment.hpp"
+#include "physics/flow_basis.hpp"
 #include "physics/heat.hpp"
+#include "physics/stokes.hpp"
 #include "scenario/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -42,9 +44,31 @@ struct HeatStep {
 HeatStep run_heat_step(const scenario::Scenario& sc, const MeshStep& mesh_step, const std::string& out_dir,
                        const Log& log);
 
+struct FlowOptions {
+  bool navier_stokes = false;  ///< also solve Navier-Stokes (Picard) and report its difference
+};
+
+struct FlowStep {
+  std::unique_ptr<fem::FESpace> pressure_space;    ///< P1 (refers to MeshStep::mesh)
+  std::unique_ptr<physics::StokesProblem> problem;  ///< factorised operator
+  physics::FlowBasis basis;                         ///< u_Q, u_b,x, u_b,y, u_b,z
+  physics::FlowSolution flow;                       ///< the scenario's flow (affine combination)
+  nlohmann::json summary;                           ///< as written to flow_summary.json
+  double wall_s = 0;
+};
+
+/// Steady flow, eqs. (1)-(2): Taylor-Hood Stokes-Brinkman with Boussinesq
+/// buoyancy from the heat step. Computes the four affine basis fields with one
+/// factorisation, combines them for the scenario (posture, inflow), measures
+/// mass conservation and writes out_dir/flow.h5 + flow.xdmf + flow_summary.json.
+FlowStep run_flow_step(const scenario::Scenario& sc, const MeshStep& mesh_step, const HeatStep& heat_step,
+                       const FlowOptions& options, const std::string& out_dir, const Log& log);
+
 /// Prints a one-screen report of the mesh step (element count, volumes vs analytic).
 void print_mesh_report(const MeshStep& step);
 /// Prints the heat step's key numbers.
 void print_heat_report(const HeatStep& step);
+/// Prints the flow step's key numbers.
+void print_flow_report(const FlowStep& step);
 
 }  // namespace aqueous::app

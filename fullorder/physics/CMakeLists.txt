@@ -6,4 +6,5 @@ target_sources(aqueous_fullorder PRIVATE
   stokes.cpp
   flow_flux.cpp
   flow_basis.cpp
+  flow_metrics.cpp
 )

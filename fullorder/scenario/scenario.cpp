@@ -42,10 +42,10 @@ constexpr KeySpec kSchema[] = {
     {"implant.angle_deg", Kind::Real, Range::Any},
     {"implant.clearance_mm", Kind::Real, Range::Positive},
     {"implant.porosity", Kind::Real, Range::Fraction},
+    {"implant.permeability_m2", Kind::Real, Range::Positive},
     {"mesh.preset", Kind::Text, Range::Any},
     {"thermal.cornea_temperature_C", Kind::Real, Range::Any},
     {"thermal.wall_temperature_C", Kind::Real, Range::Any},
-    {"thermal.reference_temperature_C", Kind::Real, Range::Any},
     {"thermal.conductivity_W_m_K", Kind::Real, Range::Positive},
     {"fluid.density_kg_m3", Kind::Real, Range::Positive},
     {"fluid.viscosity_Pa_s", Kind::Real, Range::Positive},
@@ -54,6 +54,10 @@ constexpr KeySpec kSchema[] = {
     {"fluid.posture", Kind::Text, Range::Any},
     {"fluid.inflow_ul_min", Kind::Real, Range::Positive},
     {"fluid.iop_mmHg", Kind::Real, Range::NonNegative},
+    {"fluid.tm_permeability_m2", Kind::Real, Range::Positive},
+    {"numerics.grad_div_fluid", Kind::Real, Range::NonNegative},
+    {"numerics.grad_div_porous", Kind::Real, Range::NonNegative},
+    {"numerics.flow_tolerance", Kind::Real, Range::Positive},
     {"drug.dose_ug", Kind::Real, Range::Positive},
     {"drug.molecular_weight_g_mol", Kind::Real, Range::Positive},
     {"drug.temperature_C", Kind::Real, Range::Any},
@@ -203,7 +207,26 @@ private:
 Eigen::Vector3d posture_gravity_direction(const std::string& posture) {
   if (posture == "upright") return {-1.0, 0.0, 0.0};  // x is vertical, superior +x
   if (posture == "supine") return {0.0, 0.0, -1.0};   // lying on the back: gravity along -optical axis
-  throw InputError("scenario key 'fluid.posture' = " + posture + ": expected 'upright' or 'supine'");
+  // Any direction: "gx,gy,gz" in the eye frame, normalised.
+  auto bad = [&] {
+    return InputError("scenario key 'fluid.posture' = " + posture +
+                      ": expected 'upright', 'supine' or a gravity direction 'gx,gy,gz' of non-zero length");
+  };
+  Eigen::Vector3d g;
+  std::stringstream ss(posture);
+  std::string item;
+  for (int i = 0; i < 3; ++i) {
+    if (!std::getline(ss, item, ',')) throw bad();
+    try {
+      std::size_t used = 0;
+      g[i] = std::stod(item, &used);
+      if (item.find_first_not_of(" \t", used) != std::string::npos) throw bad();
+    } catch (const std::logic_error&) {
+      throw bad();
+    }
+  }
+  if (std::getline(ss, item, ',') || !std::isfinite(g.norm()) || g.norm() == 0.0) throw bad();
+  return g / g.norm();
 }
 
 std::string resolve_scenario_path(const std::string& name_or_path) {
@@ -252,15 +275,17 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   g.implant_angle_deg = r.real("implant.angle_deg");
   g.implant_clearance_m = r.real("implant.clearance_mm") * 1e-3;
   sc.implant_porosity = r.real("implant.porosity");
+  sc.implant_permeability_m2 = r.real("implant.permeability_m2");
   sc.mesh_preset = r.text("mesh.preset");
 
   auto& t = sc.thermal;
   t.cornea_temperature_K = r.real("thermal.cornea_temperature_C") + kZeroCelsius_K;
   t.wall_temperature_K = r.real("thermal.wall_temperature_C") + kZeroCelsius_K;
-  t.reference_temperature_K = r.real("thermal.reference_temperature_C") + kZeroCelsius_K;
+  // T_ref = the outlet (wall) temperature: with the hydrostatic part in the
+  // pressure, a constant outlet pressure is then a balanced outlet (docs/model.md A6).
+  t.reference_temperature_K = t.wall_temperature_K;
   t.conductivity_W_m_K = r.real("thermal.conductivity_W_m_K");
-  for (const char* key : {"thermal.cornea_temperature_C", "thermal.wall_temperature_C", "thermal.reference_temperature_C",
-                          "drug.temperature_C"})
+  for (const char* key : {"thermal.cornea_temperature_C", "thermal.wall_temperature_C", "drug.temperature_C"})
     if (r.real(key) <= -kZeroCelsius_K)
       throw InputError("scenario key '" + std::string(key) + "' = " + sc.raw[key] + ": expected a temperature above absolute zero");
 
@@ -273,6 +298,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   f.gravity_direction = posture_gravity_direction(f.posture);
   f.inflow_m3_s = r.real("fluid.inflow_ul_min") * 1e-9 / 60.0;
   f.iop_Pa = r.real("fluid.iop_mmHg") * kPaPerMmHg;
+  f.tm_permeability_m2 = r.real("fluid.tm_permeability_m2");
+
+  auto& n = sc.numerics;
+  n.grad_div_fluid = r.real("numerics.grad_div_fluid");
+  n.grad_div_porous = r.real("numerics.grad_div_porous");
+  n.flow_tolerance = r.real("numerics.flow_tolerance");
 
   auto& d = sc.drug;
   d.dose_kg = r.real("drug.dose_ug") * 1e-9;

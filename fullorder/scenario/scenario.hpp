@@ -21,7 +21,7 @@ namespace aqueous::scenario {
 struct ThermalParams {
   double cornea_temperature_K = 0;     ///< on `cornea`
   double wall_temperature_K = 0;       ///< on every other wall (iris, lens, inlet, outlet)
-  double reference_temperature_K = 0;  ///< Boussinesq T_ref of eq. (1)
+  double reference_temperature_K = 0;  ///< Boussinesq T_ref of eq. (1) = wall (outlet) temperature
   double conductivity_W_m_K = 0;       ///< k of eq. (3)
 };
 
@@ -31,10 +31,18 @@ struct FluidParams {
   double viscosity_Pa_s = 0;
   double thermal_expansion_1_K = 0;
   double gravity_m_s2 = 0;
-  std::string posture;                 ///< "upright" or "supine"
+  std::string posture;                 ///< "upright", "supine" or "gx,gy,gz"
   Eigen::Vector3d gravity_direction = Eigen::Vector3d::Zero();  ///< unit vector
   double inflow_m3_s = 0;              ///< Q
   double iop_Pa = 0;                   ///< static IOP at the outlet
+  double tm_permeability_m2 = 0;       ///< Darcy permeability of the trabecular meshwork
+};
+
+/// Discretisation settings that are not physics (stabilisation, tolerances).
+struct NumericsParams {
+  double grad_div_fluid = 0;    ///< grad-div gamma / mu in the fluid [-]
+  double grad_div_porous = 0;   ///< c of gamma = c (mu/K) h^2 in porous cells [-]
+  double flow_tolerance = 0;    ///< relative tolerance of the Schur-complement CG
 };
 
 /// Dissolved bimatoprost, eqs. (4)-(7).
@@ -50,10 +58,12 @@ struct Scenario {
   std::vector<std::string> files;      ///< scenario files read, base first
   mesh::AnteriorSegmentParams geometry;
   double implant_porosity = 0;
+  double implant_permeability_m2 = 0;
   std::string mesh_preset;
   ThermalParams thermal;
   FluidParams fluid;
   DrugParams drug;
+  NumericsParams numerics;
   /// The merged key = value pairs as given (user units), for provenance/echo.
   std::map<std::string, std::string> raw;
 };
@@ -66,8 +76,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 /// Path of a shipped scenario by name ("paper", "physiological") or a path as is.
 std::string resolve_scenario_path(const std::string& name_or_path);
 
-/// Gravity direction of a named posture: upright = -x, supine = -z.
-/// @throws InputError for another name.
+/// Gravity direction of a posture: upright = -x, supine = -z, or "gx,gy,gz"
+/// (normalised). @throws InputError for anything else or a zero vector.
 Eigen::Vector3d posture_gravity_direction(const std::string& posture);
 
 }  // namespace aqueous::scenario

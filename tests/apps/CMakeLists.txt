@@ -36,3 +36,16 @@ add_test(NAME app.bad.implant_too_long COMMAND ${EXPECT} 2 "implant" "${SMOKE}/b
 add_test(NAME app.bad.unwritable_out COMMAND ${EXPECT} 2 "/proc/aqueous-out" - --
          ${AQ} mesh --preset tiny --out /proc/aqueous-out)
 add_test(NAME app.bad.unknown_option COMMAND ${EXPECT} 2 - - -- ${AQ} mesh --bogus)
+
+# Flow (issue 3): sample run, and bad flow input.
+add_test(NAME app.flow.help COMMAND ${AQ} flow --help)
+add_test(NAME app.flow.supine.tiny
+         COMMAND ${AQ} flow --config paper --preset tiny --posture supine --quiet --out ${SMOKE}/flow-tiny)
+add_test(NAME app.bad.zero_viscosity COMMAND ${EXPECT} 2 "fluid.viscosity_Pa_s" "${SMOKE}/bad8/*" --
+         ${AQ} flow --preset tiny --set fluid.viscosity_Pa_s=0 --out ${SMOKE}/bad8)
+add_test(NAME app.bad.negative_permeability COMMAND ${EXPECT} 2 "fluid.tm_permeability_m2" "${SMOKE}/bad9/*" --
+         ${AQ} flow --preset tiny --set fluid.tm_permeability_m2=-1e-16 --out ${SMOKE}/bad9)
+add_test(NAME app.bad.zero_inflow COMMAND ${EXPECT} 2 "fluid.inflow_ul_min" "${SMOKE}/bad10/*" --
+         ${AQ} flow --preset tiny --set fluid.inflow_ul_min=0 --out ${SMOKE}/bad10)
+add_test(NAME app.bad.zero_gravity_vector COMMAND ${EXPECT} 2 "fluid.posture" "${SMOKE}/bad11/*" --
+         ${AQ} flow --preset tiny --posture 0,0,0 --out ${SMOKE}/bad11)

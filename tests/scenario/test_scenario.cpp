@@ -117,3 +117,16 @@ TEST(Scenario, FileErrorsNameTheFile) {
   m = message_of([&] { load_scenario(missing); });
   EXPECT_NE(m.find("missing key"), std::string::npos) << m;
 }
+
+TEST(Scenario, PostureAsGravityVector) {
+  const auto sc = load_scenario(resolve_scenario_path("paper"), {"fluid.posture=\"0,-3,-4\""});
+  EXPECT_NEAR(sc.fluid.gravity_direction.x(), 0.0, 0.0);
+  EXPECT_NEAR(sc.fluid.gravity_direction.y(), -0.6, 1e-15);
+  EXPECT_NEAR(sc.fluid.gravity_direction.z(), -0.8, 1e-15);
+  // The Boussinesq reference temperature is the outlet (wall) temperature.
+  EXPECT_NEAR(sc.thermal.reference_temperature_K, sc.thermal.wall_temperature_K, 0.0);
+  auto m = message_of([&] { load_scenario(resolve_scenario_path("paper"), {"fluid.posture=\"0,0,0\""}); });
+  EXPECT_NE(m.find("fluid.posture"), std::string::npos) << m;
+  m = message_of([&] { load_scenario(resolve_scenario_path("paper"), {"fluid.posture=\"1,2\""}); });
+  EXPECT_NE(m.find("fluid.posture"), std::string::npos) << m;
+}

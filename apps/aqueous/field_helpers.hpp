@@ -1,0 +1,28 @@
+#pragma once
+// Output helpers shared by the scenario steps (see field_helpers.cpp).
+#include "fem/fe_space.hpp"
+#include "fem/point_locator.hpp"
+#include "io/field_output.hpp"
+#include "mesh/anterior_segment_geometry.hpp"
+#include "scenario/scenario.hpp"
+
+#include <string_view>
+#include <vector>
+
+namespace aqueous::app {
+
+/// Quadratic geometry of a P2 space for the XDMF Tetrahedron_10 grid.
+io::P2Geometry p2_geometry(const fem::FESpace& space);
+
+/// Mid-sagittal (y = 0) and horizontal (x = 0) planes through the optical axis.
+std::vector<io::PlaneGrid> midplanes(const mesh::AnteriorSegmentGeometry& g, const scenario::Scenario& sc);
+
+/// Samples field u of space on grid and writes /planes/<grid.name>/<name>.
+void write_plane(io::Hdf5Writer& out, const io::PlaneGrid& grid, const fem::PointLocator& locator,
+                 const fem::FESpace& space, const Eigen::VectorXd& u, std::string_view name, std::string_view unit);
+
+/// Samples u on grid (n_u x n_v, column-major, NaN outside).
+Eigen::MatrixXd sample_plane(const io::PlaneGrid& grid, const fem::PointLocator& locator, const fem::FESpace& space,
+                             const Eigen::VectorXd& u);
+
+}  // namespace aqueous::app
