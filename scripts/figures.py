@@ -39,32 +39,64 @@ PLANE_LABELS = {
 }
 
 
-def temperature_figure(out_dir, fig_dir):
-    path = os.path.join(out_dir, "heat.h5")
+def midplane_figure(out_dir, fig_dir, stem, draw, title, png_name):
+    """One panel per mid-plane of OUT_DIR/<stem>.h5; draw(ax, h5, plane_name) fills a panel
+    and returns its mappable and colour-bar label; title(summary) is the figure title."""
+    path = os.path.join(out_dir, f"{stem}.h5")
     if not os.path.exists(path):
         return None
-    summary = json.load(open(os.path.join(out_dir, "heat_summary.json")))
+    summary = json.load(open(os.path.join(out_dir, f"{stem}_summary.json")))
     with h5py.File(path, "r") as h5:
         names = [n for n in ("mid_sagittal", "horizontal") if n in h5.get("planes", {})]
         fig, axes = plt.subplots(len(names), 1, figsize=(8, 3.2 * len(names)), constrained_layout=True)
-        axes = np.atleast_1d(axes)
-        for ax, name in zip(axes, names):
-            u, v, z = plane(h5, name, "temperature_C")
-            cs = ax.contourf(u, v, z, levels=24, cmap="coolwarm")
-            ax.contour(u, v, z, levels=12, colors="k", linewidths=0.3)
+        for ax, name in zip(np.atleast_1d(axes), names):
+            mappable, label = draw(ax, h5, name)
             ax.set_aspect("equal")
             ax.set_xlabel(PLANE_LABELS[name][0])
             ax.set_ylabel(PLANE_LABELS[name][1])
-            ax.set_title(f"Temperature, {name.replace('_', '-')} plane")
-            fig.colorbar(cs, ax=ax, label="T [°C]")
-    fig.suptitle(
-        f"Steady heat, eq. (3) — scenario '{summary['scenario']}', preset '{summary['preset']}': "
-        f"AC mean {summary['ac_mean_temperature_C']:.3f} °C"
-    )
-    out = os.path.join(fig_dir, "temperature_midplanes.png")
+            ax.set_title(name.replace("_", "-") + " plane")
+            fig.colorbar(mappable, ax=ax, label=label)
+    fig.suptitle(title(summary), fontsize=10)
+    out = os.path.join(fig_dir, png_name(summary))
     fig.savefig(out, dpi=150)
     plt.close(fig)
     return out
+
+
+def draw_temperature(ax, h5, name):
+    u, v, z = plane(h5, name, "temperature_C")
+    cs = ax.contourf(u, v, z, levels=24, cmap="coolwarm")
+    ax.contour(u, v, z, levels=12, colors="k", linewidths=0.3)
+    return cs, "T [°C]"
+
+
+def draw_flow(ax, h5, name):
+    """Figure 2 analogue: speed contours with in-plane streamlines."""
+    u, v, speed = plane(h5, name, "speed_um_s")
+    _, _, vu = plane(h5, name, "velocity_u_um_s")
+    _, _, vv = plane(h5, name, "velocity_v_um_s")
+    inside = np.isfinite(speed)
+    cs = ax.contourf(u, v, np.ma.masked_where(~inside, speed), levels=24, cmap="viridis")
+    ax.streamplot(u, v, np.where(inside, vu, 0.0), np.where(inside, vv, 0.0), density=1.6,
+                  color="w", linewidth=0.5, arrowsize=0.6)
+    ax.contour(u, v, inside.astype(float), levels=[0.5], colors="k", linewidths=0.6)
+    return cs, "|u| [µm/s]"
+
+
+def temperature_figure(out_dir, fig_dir):
+    return midplane_figure(
+        out_dir, fig_dir, "heat", draw_temperature,
+        lambda s: f"Steady heat, eq. (3) — scenario '{s['scenario']}', preset '{s['preset']}': "
+                  f"AC mean {s['ac_mean_temperature_C']:.3f} °C",
+        lambda s: "temperature_midplanes.png")
+
+
+def flow_figure(out_dir, fig_dir):
+    return midplane_figure(
+        out_dir, fig_dir, "flow", draw_flow,
+        lambda s: f"Steady flow, eqs. (1)-(2) — '{s['scenario']}', {s['posture']}, preset '{s['preset']}': "
+                  f"AC mean {s['ac_mean_velocity_um_s']:.1f} µm/s, max {s['max_velocity_um_s']:.0f} µm/s",
+        lambda s: f"flow_midplanes_{s['posture'].replace(',', '_')}.png")
 
 
 def main(argv):
@@ -77,7 +109,7 @@ def main(argv):
         return 2
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
-    made = [f for f in (temperature_figure(out_dir, fig_dir),) if f]
+    made = [f for f in (temperature_figure(out_dir, fig_dir), flow_figure(out_dir, fig_dir)) if f]
     for f in made:
         print(f"figures: wrote {f}")
     if not made:
