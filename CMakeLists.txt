@@ -24,6 +24,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(SUNDIALS 6 REQUIRED)  # CVODE for transient transport (fullorder/time)
 
 # Gmsh ships no CMake config on Debian 12: locate header and library.
 find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)

@@ -1,6 +1,6 @@
 # One library for the full-order model. Each layer folder adds its own sources
 # (target_sources) so the layer boundaries stay visible:
-#   common -> mesh -> fem -> la -> io -> physics
+#   common -> mesh -> fem -> la -> time -> io -> physics
 add_library(aqueous_fullorder STATIC)
 target_include_directories(aqueous_fullorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aqueous_fullorder
@@ -13,6 +13,7 @@ add_subdirectory(common)
 add_subdirectory(mesh)
 add_subdirectory(fem)
 add_subdirectory(la)
+add_subdirectory(time)
 add_subdirectory(io)
 add_subdirectory(physics)
 add_subdirectory(scenario)

@@ -10,5 +10,7 @@ add_executable(aqueous
   cmd_heat.cpp
   cmd_flow.cpp
   cmd_bench.cpp
+  cmd_bench_flow.cpp
+  cmd_mesh_study.cpp
 )
 target_link_libraries(aqueous PRIVATE aqueous_fullorder CLI11::CLI11)

@@ -64,6 +64,8 @@ std::vector<std::string> split_csv(const std::string& s) {
 
 }  // namespace
 
+Command add_bench_flow_command(CLI::App& bench);  // cmd_bench_flow.cpp
+
 Command add_bench_command(CLI::App& root) {
   auto* bench = root.add_subcommand("bench", "benchmarks: wall time and peak memory on named presets");
   bench->require_subcommand(1);
@@ -78,10 +80,12 @@ Command add_bench_command(CLI::App& root) {
   mesh->add_option("--config", opts->config, "scenario name or path")->capture_default_str();
   mesh->add_option("--out", opts->out_dir, "folder for the meshes and bench_mesh.{csv,json}")->capture_default_str();
   mesh->footer("Example: aqueous bench mesh --presets tiny,coarse,normal,fine --out out/bench");
+  const Command flow = add_bench_flow_command(*bench);
 
   Command c;
   c.app = bench;
-  c.run = [opts]() {
+  c.run = [opts, flow]() {
+    if (flow.app->parsed()) return flow.run();
     const auto& [presets, config, out_dir] = *opts;
     io::ensure_output_dir(out_dir);
     nlohmann::json rows = nlohmann::json::array();

@@ -52,5 +52,6 @@ Command add_heat_command(CLI::App& root);
 Command add_flow_command(CLI::App& root);
 Command add_run_command(CLI::App& root);
 Command add_bench_command(CLI::App& root);
+Command add_mesh_study_command(CLI::App& root);
 
 }  // namespace aqueous::app

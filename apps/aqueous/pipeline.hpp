@@ -46,6 +46,9 @@ HeatStep run_heat_step(const scenario::Scenario& sc, const MeshStep& mesh_step, 
 
 struct FlowOptions {
   bool navier_stokes = false;  ///< also solve Navier-Stokes (Picard) and report its difference
+  bool heat_advection = false; ///< also solve the flow coupled with advected heat (Picard) and report its effect
+  bool calibrate_tm = false;   ///< find K_TM giving inlet pressure = IOP with the outlet at the EVP
+  std::string ns_solver = "auto"; ///< Navier-Stokes: "oseen-lu", "fixed-point" or "auto" (fixed point on the Schur path)
 };
 
 struct FlowStep {

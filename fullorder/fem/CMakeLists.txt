@@ -7,4 +7,5 @@ target_sources(aqueous_fullorder PRIVATE
   dirichlet.cpp
   point_locator.cpp
   norms.cpp
+  richardson.cpp
 )

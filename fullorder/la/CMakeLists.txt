@@ -5,3 +5,7 @@ target_sources(aqueous_fullorder PRIVATE
 target_sources(aqueous_fullorder PRIVATE
   saddle_point.cpp
 )
+# restarted right-preconditioned GMRES (non-symmetric fidelity checks)
+target_sources(aqueous_fullorder PRIVATE
+  gmres.cpp
+)

@@ -7,6 +7,7 @@
 #include <Eigen/UmfPackSupport>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -20,7 +21,29 @@ class Cholesky : public Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower> {
 public:
   Cholesky() { cholmod().print = 0; }  // failures are reported by SolverError, not on stdout
   long failed_column() const { return m_cholmodFactor ? static_cast<long>(m_cholmodFactor->minor) : -1; }
+  void set_ordering(SpdSolver::Ordering ordering) {
+    auto& c = cholmod();
+    c.nmethods = ordering == SpdSolver::Ordering::automatic ? 0 : 1;
+    c.method[0].ordering = ordering == SpdSolver::Ordering::metis ? CHOLMOD_METIS : CHOLMOD_AMD;
+  }
+  /// Ordering, fill and flops of the last analysis.
+  void read_stats(SpdFactorStats& s) {
+    const auto& c = cholmod();
+    s.nonzeros = c.lnz;
+    s.flops = c.fl;
+    switch (c.method[c.selected].ordering) {
+      case CHOLMOD_NATURAL: s.ordering = "natural"; break;
+      case CHOLMOD_AMD: s.ordering = "amd"; break;
+      case CHOLMOD_METIS: s.ordering = "metis"; break;
+      case CHOLMOD_NESDIS: s.ordering = "nesdis"; break;
+      default: s.ordering = "other"; break;
+    }
+  }
 };
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
 double max_abs(const Matrix& A) {
   double m = 0.0;
@@ -47,15 +70,18 @@ void check_rhs(Eigen::Index rows, int size, const char* who) {
 struct SpdSolver::Impl {
   Cholesky llt;
   int n = 0;
+  SpdFactorStats stats;
 };
 
 SpdSolver::SpdSolver() : impl_(std::make_unique<Impl>()) {}
-SpdSolver::SpdSolver(const Eigen::SparseMatrix<double>& A) : SpdSolver() { factorize(A); }
+SpdSolver::SpdSolver(const Eigen::SparseMatrix<double>& A, Ordering ordering) : SpdSolver() {
+  factorize(A, ordering);
+}
 SpdSolver::~SpdSolver() = default;
 SpdSolver::SpdSolver(SpdSolver&&) noexcept = default;
 SpdSolver& SpdSolver::operator=(SpdSolver&&) noexcept = default;
 
-void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
+void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A, Ordering ordering) {
   check_square(A, "SpdSolver");
   impl_->n = 0;
   // Only the lower triangle is read: an unsymmetric matrix would be solved wrongly without notice.
@@ -64,7 +90,17 @@ void SpdSolver::factorize(const Eigen::SparseMatrix<double>& A) {
   if (!(asym <= 1e-12 * scale))
     throw SolverError("SpdSolver: matrix not symmetric (max |A - A^T| = " + std::to_string(asym) +
                       ", max |A| = " + std::to_string(scale) + ")");
-  impl_->llt.compute(A);
+  impl_->llt.set_ordering(ordering);
+  impl_->stats = {};
+  auto t0 = std::chrono::steady_clock::now();
+  impl_->llt.analyzePattern(A);
+  impl_->stats.analyze_s = seconds_since(t0);
+  if (impl_->llt.info() == Eigen::Success) {
+    impl_->llt.read_stats(impl_->stats);
+    t0 = std::chrono::steady_clock::now();
+    impl_->llt.factorize(A);
+    impl_->stats.factorize_s = seconds_since(t0);
+  }
   if (impl_->llt.info() != Eigen::Success) {
     const long col = impl_->llt.failed_column();
     throw SolverError("SpdSolver: matrix not positive definite (CHOLMOD stopped at column " + std::to_string(col) +
@@ -88,6 +124,8 @@ Eigen::MatrixXd SpdSolver::solve_columns(const Eigen::MatrixXd& B) const {
 }
 
 int SpdSolver::size() const { return impl_->n; }
+
+const SpdFactorStats& SpdSolver::stats() const { return impl_->stats; }
 
 struct LuSolver::Impl {
   Matrix A;  ///< UMFPACK's solve reads the matrix again (iterative refinement): keep a copy

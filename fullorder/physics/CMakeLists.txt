@@ -8,3 +8,22 @@ target_sources(aqueous_fullorder PRIVATE
   flow_basis.cpp
   flow_metrics.cpp
 )
+# axisymmetry measure of a velocity field (supine ring vortex, issue 3)
+target_sources(aqueous_fullorder PRIVATE
+  flow_symmetry.cpp
+)
+# heat advection (issue 3 fidelity check): advected heat + Picard coupling with the flow
+target_sources(aqueous_fullorder PRIVATE
+  heat_advection.cpp
+)
+# transport (issue 4): advection-diffusion operator, route sources, CVODE integration, drug diffusivity
+target_sources(aqueous_fullorder PRIVATE
+  drug_properties.cpp
+  transport.cpp
+  transport_sources.cpp
+  transport_solver.cpp
+)
+# Navier-Stokes by fixed point on the Stokes factorisation (issue 3 check on large meshes)
+target_sources(aqueous_fullorder PRIVATE
+  navier_stokes_fixed_point.cpp
+)

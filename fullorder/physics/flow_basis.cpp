@@ -40,15 +40,17 @@ FlowBasis compute_flow_basis(const StokesProblem& problem, double reference_infl
   basis.reference_inflow_m3_s = problem.boundaries().inflow.empty() ? 0.0 : reference_inflow_m3_s;
   basis.reference_gravity_m_s2 = reference_gravity_m_s2;
 
-  FlowForcing inflow;
-  inflow.inflow_m3_s = basis.reference_inflow_m3_s;
-  basis.inflow = problem.solve(inflow);
+  // The four forcings in one batch: the Schur CG applies the factorised velocity block to
+  // all of them at once (StokesProblem::solve_many).
+  std::vector<FlowForcing> forcings(4);
+  forcings[0].inflow_m3_s = basis.reference_inflow_m3_s;
   for (int i = 0; i < 3; ++i) {
-    FlowForcing b;
-    b.gravity_m_s2 = reference_gravity_m_s2 * Eigen::Vector3d::Unit(i);
-    b.temperature = temperature;
-    basis.buoyancy[i] = problem.solve(b);
+    forcings[1 + i].gravity_m_s2 = reference_gravity_m_s2 * Eigen::Vector3d::Unit(i);
+    forcings[1 + i].temperature = temperature;
   }
+  std::vector<FlowSolution> solutions = problem.solve_many(forcings);
+  basis.inflow = std::move(solutions[0]);
+  for (int i = 0; i < 3; ++i) basis.buoyancy[i] = std::move(solutions[1 + i]);
   return basis;
 }
 

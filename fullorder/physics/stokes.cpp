@@ -122,6 +122,10 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
     throw InputError("flow: grad-div parameter must be >= 0 (got " + std::to_string(params_.grad_div_Pa_s) + ")");
   if (!(params_.grad_div_porous >= 0.0))
     throw InputError("flow: porous grad-div factor must be >= 0 (got " + std::to_string(params_.grad_div_porous) + ")");
+  for (const auto& [tag, g] : params_.grad_div_region_Pa_s)
+    if (!(g >= 0.0))
+      throw InputError("flow: grad-div parameter of region " + std::to_string(tag) + " must be >= 0 (got " +
+                       std::to_string(g) + ")");
   for (const auto& [tag, K] : params_.permeability_m2) {
     if (!(K > 0.0))
       throw InputError("flow: permeability of region " + std::to_string(tag) + " must be positive (got " +
@@ -185,6 +189,8 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
   std::vector<double> sigma(mesh.n_cells(), 0.0);  // mu / K per cell
   std::vector<double> gamma(mesh.n_cells(), params_.grad_div_Pa_s);  // gamma + c_porous sigma h^2 per cell
   for (int c = 0; c < mesh.n_cells(); ++c) {
+    if (const auto g = params_.grad_div_region_Pa_s.find(mesh.cell_region[c]); g != params_.grad_div_region_Pa_s.end())
+      gamma[c] += g->second;
     const auto it = params_.permeability_m2.find(mesh.cell_region[c]);
     if (it == params_.permeability_m2.end()) continue;
     sigma[c] = mu / it->second;
@@ -195,6 +201,15 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
   }
   const bool grad_div = *std::max_element(gamma.begin(), gamma.end()) > 0.0;
   grad_div_ = grad_div;
+  // (3) is assembled only over the regions where gamma > 0: explicit zeros elsewhere would
+  // couple the components in the sparsity pattern of A, and CHOLMOD orders and factorises
+  // the pattern (coarse preset, gamma > 0 in the TM only: 6.7M -> 3.0M entries of A,
+  // factor 4.1e7 -> 2.0e7 entries, 4.3e10 -> 1.1e10 flops).
+  std::vector<int> grad_div_regions;
+  for (int c = 0; c < mesh.n_cells(); ++c)
+    if (gamma[c] > 0.0) grad_div_regions.push_back(mesh.cell_region[c]);
+  std::sort(grad_div_regions.begin(), grad_div_regions.end());
+  grad_div_regions.erase(std::unique(grad_div_regions.begin(), grad_div_regions.end()), grad_div_regions.end());
   const Matrix L = fem::assemble_cell_matrix(
       velocity_space, velocity_space, kMatrixQuadrature,
       [&](const fem::CellValues& v, const fem::CellValues&, Eigen::MatrixXd& local) {
@@ -216,7 +231,8 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
               for (int q = 0; q < v.n_points(); ++q)
                 local.noalias() +=
                     (gamma[v.cell()] * v.jxw(q)) * v.gradients(q).col(i) * v.gradients(q).col(j).transpose();
-            });
+            },
+            grad_div_regions);
         place(ta, Gij, i * n2, j * n2);
       }
   for (int i = 0; i < 3; ++i) {  // (5)/(8) B_i = -(q, d_i phi)
@@ -275,16 +291,18 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
   if (kind_ == FlowSolverKind::direct) {
     solvers_->direct = std::make_unique<la::DirectSaddlePointSolver>(A_, B_, kernel_weights_);
   } else {
-    la::SchurComplementSolver::InverseOperator apply;
+    la::SchurComplementSolver::BlockInverseOperator apply;  // multi-column: solve_many shares each factor sweep
     if (!grad_div) {
       const Matrix L_c = A_.topLeftCorner(n2, n2);
       solvers_->velocity_blocks = std::make_unique<la::RepeatedBlockSpdSolver>(L_c, 3);
       const la::RepeatedBlockSpdSolver* s = solvers_->velocity_blocks.get();
-      apply = [s](const Eigen::VectorXd& b) { return s->solve(b); };
+      apply = [s](const Eigen::MatrixXd& b) { return s->solve_columns(b); };
     } else {
-      solvers_->velocity = std::make_unique<la::SpdSolver>(A_);
+      // METIS only: on the eye meshes it always wins over AMD (normal preset: 9.0e7 vs 1.8e8 factor
+      // entries, 9.8e10 vs 4.5e11 flops), so CHOLMOD's AMD trial (~2 s on normal) is skipped.
+      solvers_->velocity = std::make_unique<la::SpdSolver>(A_, la::SpdSolver::Ordering::metis);
       const la::SpdSolver* s = solvers_->velocity.get();
-      apply = [s](const Eigen::VectorXd& b) { return s->solve(b); };
+      apply = [s](const Eigen::MatrixXd& b) { return s->solve_columns(b); };
     }
     // M_(1/(mu+gamma)) with gamma per cell
     solvers_->pressure_mass = std::make_unique<la::SpdSolver>(fem::assemble_cell_matrix(
@@ -334,15 +352,17 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
       solvers_->laplacian_weights = fem::assemble_mass(pressure_space, 1.0) * Eigen::VectorXd::Ones(n1);
     }
     const Solvers* sv = solvers_.get();
-    auto precondition = [sv](const Eigen::VectorXd& r) {
-      Eigen::VectorXd z = sv->pressure_mass->solve(r);
+    auto precondition = [sv](const Eigen::MatrixXd& r) {  // columns of residuals
+      Eigen::MatrixXd z = sv->pressure_mass->solve_columns(r);
       if (sv->pressure_laplacian) {
         const Eigen::VectorXd& m = sv->laplacian_weights;
-        Eigen::VectorXd r0 = r;
-        if (sv->laplacian_neumann) r0 -= (r.sum() / m.sum()) * m;
-        for (int d : sv->laplacian_dirichlet) r0(d) = 0.0;
-        Eigen::VectorXd zl = sv->pressure_laplacian->solve(r0);
-        if (sv->laplacian_neumann) zl.array() -= m.dot(zl) / m.sum();
+        Eigen::MatrixXd r0 = r;
+        if (sv->laplacian_neumann)
+          for (Eigen::Index j = 0; j < r0.cols(); ++j) r0.col(j) -= (r.col(j).sum() / m.sum()) * m;
+        for (int d : sv->laplacian_dirichlet) r0.row(d).setZero();
+        Eigen::MatrixXd zl = sv->pressure_laplacian->solve_columns(r0);
+        if (sv->laplacian_neumann)
+          for (Eigen::Index j = 0; j < zl.cols(); ++j) zl.col(j).array() -= m.dot(zl.col(j)) / m.sum();
         z += zl;
       }
       return z;
@@ -350,9 +370,20 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
     la::SchurOptions so;
     so.relative_tolerance = options_.relative_tolerance;
     so.max_iterations = options_.max_iterations;
-    solvers_->schur = std::make_unique<la::SchurComplementSolver>(apply, B_, precondition, kernel_weights_, so);
+    so.block_krylov = options_.block_cg;
+    solvers_->schur = std::make_unique<la::SchurComplementSolver>(
+        la::SchurComplementSolver::BlockOperators{apply, precondition}, B_, kernel_weights_, so);
   }
   setup_s_ = seconds_since(t0);
+}
+
+la::SpdFactorStats StokesProblem::velocity_factor_stats() const {
+  if (solvers_->velocity) return solvers_->velocity->stats();
+  if (!solvers_->velocity_blocks) return {};
+  la::SpdFactorStats s = solvers_->velocity_blocks->block_stats();
+  s.nonzeros *= 3;
+  s.flops *= 3;
+  return s;
 }
 
 Eigen::VectorXd StokesProblem::dirichlet_values(const FlowForcing& forcing) const {
@@ -421,6 +452,12 @@ void StokesProblem::assemble_rhs(const FlowForcing& forcing, Eigen::VectorXd& F,
       }
     }
   }
+  if (forcing.load_N.size() != 0) {  // an assembled extra load
+    if (forcing.load_N.size() != F.size())
+      throw InputError("flow: extra load has " + std::to_string(forcing.load_N.size()) + " entries for " +
+                       std::to_string(F.size()) + " velocity dofs");
+    F += forcing.load_N;
+  }
   // (7) outlet: - p_out int v.n ds  (solve() shifts P instead when that is exact)
   if (forcing.outlet_pressure_Pa != 0.0 && !outlet_shift_exact_) F += outlet_load(forcing.outlet_pressure_Pa);
 }
@@ -455,28 +492,47 @@ double StokesProblem::system_residual(const Matrix& A, const Eigen::VectorXd& F,
   return b > 0.0 ? std::sqrt(ru.squaredNorm() + rp.squaredNorm()) / b : 0.0;
 }
 
-FlowSolution StokesProblem::solve(const FlowForcing& forcing) const {
-  const auto t0 = Clock::now();
-  const Eigen::VectorXd g = dirichlet_values(forcing);
-  Eigen::VectorXd F, G;
-  assemble_rhs(forcing, F, G);
-  F -= A_lift_ * g;  // lifting of the Dirichlet values (free rows only)
-  G -= B_lift_ * g;
-  for (int k = 0; k < n_velocity_dofs(); ++k)
-    if (fixed_[k]) F(k) = diagonal_scale_ * g(k);
+FlowSolution StokesProblem::solve(const FlowForcing& forcing) const { return std::move(solve_many({forcing}).front()); }
 
-  la::SaddlePointResult r = kind_ == FlowSolverKind::direct ? solvers_->direct->solve(F, G)
-                                                              : solvers_->schur->solve(F, G);
-  FlowSolution s;
-  s.report.method = kind_name(kind_, grad_div_, preconditioner_);
-  s.report.iterations = r.iterations;
-  s.report.schur_relative_residual = r.relative_residual;
-  s.report.relative_residual = system_residual(A_, F, G, r.u, r.p);
-  if (outlet_shift_exact_) r.p.array() += forcing.outlet_pressure_Pa;
-  s.velocity_m_s = std::move(r.u);
-  s.pressure_Pa = std::move(r.p);
-  s.report.solve_s = seconds_since(t0);
-  return s;
+std::vector<FlowSolution> StokesProblem::solve_many(const std::vector<FlowForcing>& forcings) const {
+  const auto t0 = Clock::now();
+  const int k = static_cast<int>(forcings.size());
+  if (k == 0) return {};
+  Eigen::MatrixXd F(n_velocity_dofs(), k), G(n_pressure_dofs(), k);
+  for (int j = 0; j < k; ++j) {
+    const Eigen::VectorXd g = dirichlet_values(forcings[j]);
+    Eigen::VectorXd Fj, Gj;
+    assemble_rhs(forcings[j], Fj, Gj);
+    Fj -= A_lift_ * g;  // lifting of the Dirichlet values (free rows only)
+    Gj -= B_lift_ * g;
+    for (int d = 0; d < n_velocity_dofs(); ++d)
+      if (fixed_[d]) Fj(d) = diagonal_scale_ * g(d);
+    F.col(j) = Fj;
+    G.col(j) = Gj;
+  }
+
+  std::vector<la::SaddlePointResult> r;
+  if (kind_ == FlowSolverKind::direct)
+    for (int j = 0; j < k; ++j) r.push_back(solvers_->direct->solve(F.col(j), G.col(j)));
+  else
+    r = solvers_->schur->solve_many(F, G);  // block or lockstep CG: one multi-column A^-1 per iteration
+  const double solve_s = seconds_since(t0) / k;
+  std::vector<FlowSolution> out(k);
+  for (int j = 0; j < k; ++j) {
+    FlowSolution& s = out[j];
+    s.report.method = kind_name(kind_, grad_div_, preconditioner_);
+    if (kind_ == FlowSolverKind::schur_cg && k > 1)
+      s.report.method += options_.block_cg ? ", block CG on " + std::to_string(k) + " right-hand sides"
+                                           : ", lockstep on " + std::to_string(k) + " right-hand sides";
+    s.report.iterations = r[j].iterations;
+    s.report.schur_relative_residual = r[j].relative_residual;
+    s.report.relative_residual = system_residual(A_, F.col(j), G.col(j), r[j].u, r[j].p);
+    if (outlet_shift_exact_) r[j].p.array() += forcings[j].outlet_pressure_Pa;
+    s.velocity_m_s = std::move(r[j].u);
+    s.pressure_Pa = std::move(r[j].p);
+    s.report.solve_s = solve_s;
+  }
+  return out;
 }
 
 Matrix StokesProblem::convection_matrix(const Eigen::VectorXd& w) const {

@@ -29,14 +29,20 @@
 // internal interface carries a discretisation error. Measured on the `tiny`
 // eye mesh (K_TM = 1e-14): the pupil carries 0.65 Q, and the TM "creates"
 // 0.71 Q (its divergence), as the Darcy term mu/K ~ 1e11 swamps a uniform
-// gamma. Remedies (both optional, default off):
+// gamma. Remedies (off unless set; the eye defaults are in data/scenarios/paper.toml):
 //   grad_div_Pa_s    uniform gamma:  pupil 0.65 / 0.72 / 0.88 / 0.975 Q for gamma/mu = 0 / 1 / 10 / 100
 //   grad_div_porous  gamma += c (mu/K) h^2 in porous cells: TM mass error 0.71 / 0.033 / 0.003 / 0.0002 Q
 //                    for c = 0 / 0.1 / 1 / 10 (coarse: 0.61 -> 0.0003 Q at c = 10); it also changes the
 //                    TM pressure drop (tiny 18.9 -> 32.3 Pa, coarse 17.3 -> 26.4 Pa): without it the
 //                    drop is polluted by the TM divergence error.
+//   grad_div_region_Pa_s  gamma added in chosen regions: in the posterior chamber it removes the
+//                    pupil-flux error, which is exactly int_PC div u_h (normal: 0.937 -> 0.9997 Q for
+//                    gamma = 1000 mu) without touching the AC (no grad-div locking there); docs/validation.md.
 // Any gamma > 0 couples the velocity components, so the Schur path must then
-// factorise the whole A (coarse preset: 2.3x the time, 2.8x the memory).
+// factorise the whole A. Term (3) is assembled only in the cells where gamma > 0,
+// so with the porous term alone the coupling stays in the TM and METIS keeps the
+// factor near three scalar ones (coarse preset: 2.0e7 factor entries against
+// 1.4e7 for diag(L, L, L) and 4.1e7 with a uniform gamma > 0).
 //
 // Weak form (Taylor-Hood P2-P1, inf-sup stable): find u_h in [V_h]^3 with the
 // Dirichlet values and P_h in Q_h such that for all v (zero on Dirichlet tags), q:
@@ -78,7 +84,8 @@
 // UMFPACK's int workspace near 10^5 unknowns), or CHOLMOD on A (one scalar
 // block factorised once when gamma = 0, A being diag(L, L, L)) and CG on the
 // Schur complement S = B A^-1 B^T. Both factorise once in the constructor and
-// solve any number of forcings (the four basis fields).
+// solve any number of forcings (the four basis fields); solve_many runs the
+// four as one block CG, each iteration one multi-column solve with the factor.
 // Schur preconditioner: for -mu Lap + sigma (sigma = mu/K) the Fourier symbol
 // of S^-1 is (mu + gamma) + sigma / |k|^2 (Cahouet-Chabard), so
 //   mass:        P^-1 = M_(1/(mu+gamma))^-1      (pressure mass matrix scaled by 1/(mu+gamma))
@@ -98,6 +105,7 @@
 // Not implemented: symmetric-gradient (traction) form, porosity in the
 // Brinkman viscosity, Forchheimer drag, heat advection coupling, Newton.
 #include "fem/fe_space.hpp"
+#include "la/sparse_solver.hpp"
 #include "physics/flow_flux.hpp"
 
 #include <Eigen/Core>
@@ -119,6 +127,7 @@ struct FlowParams {
   std::map<int, double> permeability_m2;   ///< region tag -> K > 0 (Darcy-Brinkman there); other regions are fluid
   double grad_div_Pa_s = 0.0;              ///< gamma >= 0 of (3), same units as mu
   double grad_div_porous = 0.0;            ///< c >= 0: extra gamma = c (mu/K) h^2 in porous cells (h = longest edge)
+  std::map<int, double> grad_div_region_Pa_s;  ///< region tag -> extra gamma >= 0 in that region's cells (e.g. the PC gap)
   bool hydrostatic_in_pressure = true;     ///< drop rho g into the modified pressure (see file comment)
 };
 
@@ -148,6 +157,12 @@ struct FlowSolverOptions {
   PressurePreconditioner preconditioner = PressurePreconditioner::automatic;
   double relative_tolerance = 1e-10;  ///< Schur CG: preconditioned residual reduction
   int max_iterations = 1000;          ///< Schur CG
+  /// solve_many (the four basis fields): one block CG on a Krylov space shared by the
+  /// right-hand sides (la::SchurOptions::block_krylov) instead of lockstep CGs. Measured
+  /// on the eye, coarse preset: 75 block iterations instead of 113/132/133/128 (the
+  /// lockstep runs to the slowest), each one multi-column solve; the fields agree with a
+  /// 1e-14 reference at least as well as the single solves do (tiny: 6e-9 vs 4e-8).
+  bool block_cg = true;
 };
 
 /// A temperature field on the same mesh (P1 or P2 coefficients).
@@ -164,6 +179,8 @@ struct FlowForcing {
   TemperatureField temperature;                        ///< empty: T = T_ref (no buoyancy)
   double outlet_pressure_Pa = 0.0;                     ///< p_out (a value of the modified pressure)
   fem::VectorFunction body_force_N_m3;                 ///< optional extra f (manufactured solutions)
+  Eigen::VectorXd load_N;                              ///< optional assembled extra load (f, v), size 3 n2 (u_x|u_y|u_z);
+                                                       ///< e.g. -rho ((u.grad) u, v) of a fixed-point Navier-Stokes
   fem::VectorFunction prescribed_velocity_m_s;         ///< required if there are prescribed tags
 };
 
@@ -172,7 +189,7 @@ struct FlowSolveReport {
   int iterations = 0;              ///< Schur CG iterations (0 for direct)
   double schur_relative_residual = 0.0;  ///< final preconditioned CG residual / initial (0 for direct)
   double relative_residual = 0.0;  ///< ||K x - b|| / ||b|| of the whole (eliminated) system
-  double solve_s = 0.0;            ///< wall time of this solve (rhs + solve) [s]
+  double solve_s = 0.0;            ///< wall time of this solve (rhs + solve; solve_many: batch time / batch size) [s]
 };
 
 /// Velocity (3 blocks u_x | u_y | u_z on the P2 dofs) and modified pressure (P1 dofs).
@@ -214,6 +231,15 @@ public:
   ///         tags without a prescribed velocity
   /// @throws SolverError if the Schur CG does not converge (message names the residual)
   FlowSolution solve(const FlowForcing& forcing) const;
+  /// Solutions for several forcings at once: the Schur CG runs them as one block
+  /// CG (FlowSolverOptions::block_cg; results equal solve() to the CG tolerance)
+  /// or in lockstep (equal to round-off); either way each iteration applies the
+  /// velocity factor to all right-hand sides in one multi-column solve
+  /// (la/saddle_point.hpp). report.iterations is the shared block count for
+  /// block CG; report.solve_s is the wall time of the batch divided by the
+  /// number of forcings.
+  /// @throws as solve()
+  std::vector<FlowSolution> solve_many(const std::vector<FlowForcing>& forcings) const;
 
   /// Navier-Stokes (term (4)) by Picard iteration on the Oseen operator from the
   /// Stokes solution, UMFPACK LU each iteration.
@@ -236,6 +262,9 @@ public:
   bool pressure_has_constant_mode() const { return kernel_weights_.size() != 0; }
   /// Wall time of assembly + elimination + factorisation [s].
   double setup_s() const { return setup_s_; }
+  /// CHOLMOD counts of the velocity-block factorisation of the Schur path (for
+  /// the scalar block x3: nonzeros and flops of all three); empty for direct.
+  la::SpdFactorStats velocity_factor_stats() const;
 
   /// Eliminated velocity block A (3 n2 square; Dirichlet rows/columns replaced by a scaled unit diagonal).
   const Eigen::SparseMatrix<double>& velocity_matrix() const { return A_; }

@@ -47,6 +47,7 @@ constexpr KeySpec kSchema[] = {
     {"thermal.cornea_temperature_C", Kind::Real, Range::Any},
     {"thermal.wall_temperature_C", Kind::Real, Range::Any},
     {"thermal.conductivity_W_m_K", Kind::Real, Range::Positive},
+    {"thermal.heat_capacity_J_kg_K", Kind::Real, Range::Positive},
     {"fluid.density_kg_m3", Kind::Real, Range::Positive},
     {"fluid.viscosity_Pa_s", Kind::Real, Range::Positive},
     {"fluid.thermal_expansion_1_K", Kind::Real, Range::NonNegative},
@@ -55,8 +56,10 @@ constexpr KeySpec kSchema[] = {
     {"fluid.inflow_ul_min", Kind::Real, Range::Positive},
     {"fluid.iop_mmHg", Kind::Real, Range::NonNegative},
     {"fluid.tm_permeability_m2", Kind::Real, Range::Positive},
+    {"fluid.episcleral_venous_pressure_mmHg", Kind::Real, Range::NonNegative},
     {"numerics.grad_div_fluid", Kind::Real, Range::NonNegative},
     {"numerics.grad_div_porous", Kind::Real, Range::NonNegative},
+    {"numerics.grad_div_pc", Kind::Real, Range::NonNegative},
     {"numerics.flow_tolerance", Kind::Real, Range::Positive},
     {"drug.dose_ug", Kind::Real, Range::Positive},
     {"drug.molecular_weight_g_mol", Kind::Real, Range::Positive},
@@ -285,6 +288,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   // pressure, a constant outlet pressure is then a balanced outlet (docs/model.md A6).
   t.reference_temperature_K = t.wall_temperature_K;
   t.conductivity_W_m_K = r.real("thermal.conductivity_W_m_K");
+  t.heat_capacity_J_kg_K = r.real("thermal.heat_capacity_J_kg_K");
   for (const char* key : {"thermal.cornea_temperature_C", "thermal.wall_temperature_C", "drug.temperature_C"})
     if (r.real(key) <= -kZeroCelsius_K)
       throw InputError("scenario key '" + std::string(key) + "' = " + sc.raw[key] + ": expected a temperature above absolute zero");
@@ -299,10 +303,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   f.inflow_m3_s = r.real("fluid.inflow_ul_min") * 1e-9 / 60.0;
   f.iop_Pa = r.real("fluid.iop_mmHg") * kPaPerMmHg;
   f.tm_permeability_m2 = r.real("fluid.tm_permeability_m2");
+  f.episcleral_venous_pressure_Pa = r.real("fluid.episcleral_venous_pressure_mmHg") * kPaPerMmHg;
 
   auto& n = sc.numerics;
   n.grad_div_fluid = r.real("numerics.grad_div_fluid");
   n.grad_div_porous = r.real("numerics.grad_div_porous");
+  n.grad_div_pc = r.real("numerics.grad_div_pc");
   n.flow_tolerance = r.real("numerics.flow_tolerance");
 
   auto& d = sc.drug;

@@ -23,6 +23,7 @@ struct ThermalParams {
   double wall_temperature_K = 0;       ///< on every other wall (iris, lens, inlet, outlet)
   double reference_temperature_K = 0;  ///< Boussinesq T_ref of eq. (1) = wall (outlet) temperature
   double conductivity_W_m_K = 0;       ///< k of eq. (3)
+  double heat_capacity_J_kg_K = 0;     ///< c_p, only for the heat-advection check (physics/heat_advection.hpp)
 };
 
 /// Aqueous humour and its circulation, eqs. (1)-(2).
@@ -36,12 +37,14 @@ struct FluidParams {
   double inflow_m3_s = 0;              ///< Q
   double iop_Pa = 0;                   ///< static IOP at the outlet
   double tm_permeability_m2 = 0;       ///< Darcy permeability of the trabecular meshwork
+  double episcleral_venous_pressure_Pa = 0;  ///< EVP downstream of the TM (aqueous flow --calibrate-tm)
 };
 
 /// Discretisation settings that are not physics (stabilisation, tolerances).
 struct NumericsParams {
   double grad_div_fluid = 0;    ///< grad-div gamma / mu in the fluid [-]
   double grad_div_porous = 0;   ///< c of gamma = c (mu/K) h^2 in porous cells [-]
+  double grad_div_pc = 0;       ///< extra grad-div gamma / mu in the posterior chamber (pupil gap) [-]
   double flow_tolerance = 0;    ///< relative tolerance of the Schur-complement CG
 };
 

@@ -49,3 +49,23 @@ add_test(NAME app.bad.zero_inflow COMMAND ${EXPECT} 2 "fluid.inflow_ul_min" "${S
          ${AQ} flow --preset tiny --set fluid.inflow_ul_min=0 --out ${SMOKE}/bad10)
 add_test(NAME app.bad.zero_gravity_vector COMMAND ${EXPECT} 2 "fluid.posture" "${SMOKE}/bad11/*" --
          ${AQ} flow --preset tiny --posture 0,0,0 --out ${SMOKE}/bad11)
+
+# Mesh-independence study (issue 3): help, the tiny sample run, a bad preset.
+add_test(NAME app.mesh-study.help COMMAND ${AQ} mesh-study --help)
+add_test(NAME app.mesh-study.tiny
+         COMMAND ${AQ} mesh-study --config paper --presets tiny --quiet --out ${SMOKE}/mesh-study-tiny)
+add_test(NAME app.bad.mesh_study_preset COMMAND ${EXPECT} 2 "huge" "${SMOKE}/bad-ms/*" --
+         ${AQ} mesh-study --presets tiny,huge --out ${SMOKE}/bad-ms)
+
+# Flow fidelity checks (issue 3): heat advection and TM calibration on tiny, their numbers,
+# and bad input (EVP not below the IOP, zero heat capacity).
+add_test(NAME app.flow.checks.tiny
+         COMMAND ${AQ} flow --config paper --preset tiny --heat-advection --calibrate-tm --quiet
+                 --out ${SMOKE}/flow-checks)
+add_test(NAME app.flow.checks.numbers
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_flow_checks.py ${SMOKE}/flow-checks)
+set_tests_properties(app.flow.checks.numbers PROPERTIES DEPENDS app.flow.checks.tiny)
+add_test(NAME app.bad.evp_above_iop COMMAND ${EXPECT} 2 "fluid.episcleral_venous_pressure_mmHg" "${SMOKE}/bad12/*" --
+         ${AQ} flow --preset tiny --calibrate-tm --set fluid.episcleral_venous_pressure_mmHg=30 --out ${SMOKE}/bad12)
+add_test(NAME app.bad.zero_heat_capacity COMMAND ${EXPECT} 2 "thermal.heat_capacity_J_kg_K" "${SMOKE}/bad13/*" --
+         ${AQ} flow --preset tiny --heat-advection --set thermal.heat_capacity_J_kg_K=0 --out ${SMOKE}/bad13)

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -109,4 +112,80 @@ TEST(FlowBasis, RejectsKeptHydrostaticPart) {
   const StokesProblem problem(V, Q, params, setup.boundaries());
   const TemperatureField T{&T2, temperature(T2, params.reference_temperature_K, 1.0)};
   EXPECT_THROW((void)compute_flow_basis(problem, kQ0, T), aqueous::InputError);
+}
+
+TEST(FlowBasis, LockstepSchurCgEqualsSingleSolves) {
+  // solve_many (the four basis forcings plus a zero one, in lockstep) against one
+  // solve() per forcing, for both velocity factorisations: the scalar block x3
+  // (no grad-div) and the coupled A (grad-div in the porous cells only).
+  const DuctCase setup;
+  const FESpace V(setup.mesh, 2), Q(setup.mesh, 1), T2(setup.mesh, 2);
+  for (const double c_porous : {0.0, 10.0}) {
+    FlowParams params = setup.params();
+    params.grad_div_porous = c_porous;
+    FlowSolverOptions schur;
+    schur.kind = FlowSolverKind::schur_cg;
+    schur.block_cg = false;
+    const StokesProblem problem(V, Q, params, setup.boundaries(), schur);
+    std::vector<FlowForcing> forcings(5);  // inflow, buoyancy x, y, z, nothing
+    forcings[0].inflow_m3_s = kQ0;
+    forcings[0].outlet_pressure_Pa = 3600.0;
+    for (int i = 0; i < 3; ++i) {
+      forcings[1 + i].gravity_m_s2 = 9.81 * Eigen::Vector3d::Unit(i);
+      forcings[1 + i].temperature = {&T2, temperature(T2, params.reference_temperature_K, 1.0)};
+    }
+    const std::vector<FlowSolution> many = problem.solve_many(forcings);
+    ASSERT_EQ(many.size(), forcings.size());
+    for (int j = 0; j < 4; ++j) {
+      const FlowSolution one = problem.solve(forcings[j]);
+      EXPECT_NEAR(relative_difference(many[j].velocity_m_s, one.velocity_m_s), 0.0, 1e-10)
+          << "c_porous " << c_porous << ", forcing " << j;
+      EXPECT_NEAR(relative_difference(many[j].pressure_Pa, one.pressure_Pa), 0.0, 1e-10)
+          << "c_porous " << c_porous << ", forcing " << j;
+      EXPECT_NEAR(many[j].report.iterations, one.report.iterations, 1) << "c_porous " << c_porous << ", forcing " << j;
+      EXPECT_GT(many[j].report.iterations, 0);
+      EXPECT_LT(many[j].report.schur_relative_residual, 1e-10);
+    }
+    EXPECT_EQ(many[4].report.iterations, 0);  // zero forcing: no CG, zero field, the others unaffected
+    EXPECT_EQ(many[4].velocity_m_s.norm(), 0.0);
+    std::printf("[ info ] lockstep, porous grad-div c = %g: iterations %d %d %d %d (%s)\n", c_porous,
+                many[0].report.iterations, many[1].report.iterations, many[2].report.iterations,
+                many[3].report.iterations, many[0].report.method.c_str());
+  }
+}
+
+TEST(FlowBasis, BlockSchurCgAgreesWithTightSingleSolves) {
+  // Block CG (shared Krylov space) at the default tolerance against single solves at
+  // 1e-13: equal to the CG tolerance, in fewer iterations than the slowest single CG.
+  const DuctCase setup;
+  const FESpace V(setup.mesh, 2), Q(setup.mesh, 1), T2(setup.mesh, 2);
+  FlowParams params = setup.params();
+  params.grad_div_porous = 10.0;
+  FlowSolverOptions block, tight;
+  block.kind = tight.kind = FlowSolverKind::schur_cg;
+  tight.relative_tolerance = 1e-13;
+  ASSERT_TRUE(block.block_cg);  // the default
+  const StokesProblem pb(V, Q, params, setup.boundaries(), block);
+  const StokesProblem pt(V, Q, params, setup.boundaries(), tight);
+  std::vector<FlowForcing> forcings(5);  // inflow, buoyancy x, y, z, nothing
+  forcings[0].inflow_m3_s = kQ0;
+  for (int i = 0; i < 3; ++i) {
+    forcings[1 + i].gravity_m_s2 = 9.81 * Eigen::Vector3d::Unit(i);
+    forcings[1 + i].temperature = {&T2, temperature(T2, params.reference_temperature_K, 1.0)};
+  }
+  const std::vector<FlowSolution> many = pb.solve_many(forcings);
+  int slowest_single = 0;
+  for (int j = 0; j < 4; ++j) {
+    const FlowSolution ref = pt.solve(forcings[j]);
+    slowest_single = std::max(slowest_single, pb.solve(forcings[j]).report.iterations);
+    const double du = relative_difference(many[j].velocity_m_s, ref.velocity_m_s);
+    std::printf("[ info ] block CG forcing %d: %d iterations, |u - u_tight| / |u_tight| = %.2e\n", j,
+                many[j].report.iterations, du);
+    EXPECT_NEAR(du, 0.0, 1e-9) << "forcing " << j;
+    EXPECT_NEAR(relative_difference(many[j].pressure_Pa, ref.pressure_Pa), 0.0, 1e-9) << "forcing " << j;
+    EXPECT_LT(many[j].report.schur_relative_residual, 1e-10);
+    EXPECT_NE(many[j].report.method.find("block CG"), std::string::npos) << many[j].report.method;
+  }
+  EXPECT_LT(many[0].report.iterations, slowest_single);
+  EXPECT_EQ(many[4].velocity_m_s.norm(), 0.0);
 }

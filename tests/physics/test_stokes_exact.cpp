@@ -220,6 +220,48 @@ TEST(StokesExact, SchurCgMatchesDirect) {
   }
 }
 
+TEST(StokesExact, PorousGradDivCouplesComponentsOnlyInPorousCells) {
+  // grad-div in the porous plug only: the velocity block A may couple the
+  // components (i != j blocks) only between dofs of plug cells. Explicit zeros
+  // elsewhere would make CHOLMOD factorise a fully coupled pattern (stokes.cpp).
+  Duct duct;
+  add_region(duct.mesh, 2, "plug", [](const Eigen::Vector3d& x) { return x(0) > 1e-3 && x(0) < 2e-3; });
+  const FESpace V(duct.mesh, 2), Q(duct.mesh, 1);
+  FlowParams params = water();
+  params.permeability_m2 = {{2, 1e-9}};
+  params.grad_div_porous = 10.0;
+  FlowSolverOptions schur;
+  schur.kind = FlowSolverKind::schur_cg;
+  const StokesProblem problem(V, Q, params, duct.boundaries(), schur);
+  const int n2 = V.n_dofs();
+  std::vector<char> in_plug(n2, 0);
+  for (int c = 0; c < duct.mesh.n_cells(); ++c)
+    if (duct.mesh.cell_region[c] == 2)
+      for (int d : V.cell_dofs(c)) in_plug[d] = 1;
+  const auto& A = problem.velocity_matrix();
+  int coupling = 0, outside = 0;
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(A, k); it; ++it) {
+      if (it.row() / n2 == it.col() / n2) continue;
+      ++coupling;
+      if (!in_plug[it.row() % n2] || !in_plug[it.col() % n2]) ++outside;
+    }
+  EXPECT_GT(coupling, 0);
+  EXPECT_EQ(outside, 0);
+  const auto stats = problem.velocity_factor_stats();
+  EXPECT_EQ(stats.ordering, "metis");
+  EXPECT_GE(stats.nonzeros, 0.5 * static_cast<double>(A.nonZeros()));  // L holds at least the lower triangle of A
+  // the Schur CG on the coupled A still matches the direct solver
+  FlowSolverOptions direct;
+  direct.kind = FlowSolverKind::direct;
+  FlowForcing f;
+  f.inflow_m3_s = kQ;
+  schur.relative_tolerance = 1e-12;
+  const FlowSolution ss = StokesProblem(V, Q, params, duct.boundaries(), schur).solve(f);
+  const FlowSolution sd = StokesProblem(V, Q, params, duct.boundaries(), direct).solve(f);
+  EXPECT_NEAR(relative_difference(ss.velocity_m_s, sd.velocity_m_s), 0.0, 1e-8);
+}
+
 TEST(StokesExact, DarcyRobustSchurPreconditioner) {
   // A plug with K = 1e-14 m^2 (TM-like, K << h^2): the pressure mass matrix alone
   // is a poor model of S there; adding the Darcy pressure Laplacian restores a

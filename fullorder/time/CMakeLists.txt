@@ -1,0 +1,6 @@
+# time integration (issue 4): SUNDIALS CVODE behind std::function hooks
+target_sources(aqueous_fullorder PRIVATE
+  bdf_integrator.cpp
+  refactorable_lu.cpp
+)
+target_link_libraries(aqueous_fullorder PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SuiteSparse::all)
