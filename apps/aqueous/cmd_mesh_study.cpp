@@ -164,7 +164,7 @@ Command add_mesh_study_command(CLI::App& root) {
   cmd->add_option("--config", opts->config, "scenario: a shipped name (paper, physiological) or a .toml path")
       ->capture_default_str();
   cmd->add_option("--presets", *presets, "comma-separated mesh presets, coarsest first")->capture_default_str();
-  cmd->add_option("--set", opts->overrides, "override a scenario key for every preset, e.g. --set fluid.posture=\"supine\"")
+  cmd->add_option("--set", opts->overrides, "override a scenario key for every preset, e.g. --set fluid.posture=supine")
       ->take_all()
       ->allow_extra_args(false);
   cmd->add_option("--out", opts->out_dir, "output folder: DIR/<preset>/ per run, DIR/mesh_study.{csv,md,json}")
@@ -173,10 +173,11 @@ Command add_mesh_study_command(CLI::App& root) {
   cmd->footer(
       "Runs 'aqueous flow' for each preset in a child process (wall time and peak memory per preset), then\n"
       "prints and writes DIR/mesh_study.csv, .md and .json: elements, dofs, AC mean |u|, % difference to the\n"
-      "previous preset, max |u|, pupil and AC/TM-interface flux / Q, wall time, peak RSS, next to the paper's\n"
-      "Table 2, and a Richardson extrapolation from the last three presets. normal takes minutes, fine and\n"
-      "finer much longer.\n"
+      "previous preset, max |u|, pupil and AC/TM-interface flux / Q, axisymmetry deviation (meaningful for\n"
+      "supine), wall time, peak RSS, next to the paper's Table 2, and a Richardson extrapolation from the last\n"
+      "three presets. Measured: normal ~3 min / 3.2 GB, fine ~8 min / 9.6 GB; finer (2.6x fine) not run.\n"
       "Example: aqueous mesh-study --config paper --presets coarse,normal,fine --out out/mesh-study\n"
+      "Supine:  aqueous mesh-study --presets tiny,coarse,normal --set fluid.posture=supine --out out/mesh-study-supine\n"
       "Smoke:   aqueous mesh-study --config paper --presets tiny --out out/mesh-study-tiny");
 
   return {cmd, [opts, presets]() {
