@@ -31,7 +31,8 @@ Command add_flow_command(CLI::App& root) {
   cmd->footer(
       "Builds the mesh and the temperature (eq. 3), then the flow. Writes DIR/flow.h5 + flow.xdmf (velocity,\n"
       "pressure, temperature, the four basis fields u_Q, u_b,x, u_b,y, u_b,z; mid-plane samples) and\n"
-      "DIR/flow_summary.json. Figures: /usr/bin/python3 scripts/figures.py DIR\n"
+      "DIR/flow_summary.json; --heat-advection adds the fields velocity_heat_advection and\n"
+      "temperature_heat_advection. Figures: /usr/bin/python3 scripts/figures.py DIR\n"
       "Example: aqueous flow --config paper --preset tiny --posture supine --out out/flow-tiny\n"
       "Checks:  aqueous flow --config paper --preset tiny --heat-advection --calibrate-tm --out out/flow-checks");
   return {cmd, [opts, posture, flow]() {

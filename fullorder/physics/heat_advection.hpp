@@ -36,7 +36,8 @@
 // until ||u_k - u_(k-1)|| / ||u_k|| <= tol (Euclidean over the velocity dofs),
 // with Anderson mixing of the temperature iterates (Walker & Ni, SIAM J. Numer.
 // Anal. 49:1715, 2011; depth 3 by default): the plain iteration contracts by
-// ~0.45 per step on the eye (tiny: 14 iterations to 1e-6), Anderson needs fewer.
+// ~0.4 per step on the eye (tiny: 14 iterations to 1e-6), Anderson(3) needs 7 on
+// tiny, coarse and normal alike.
 // The Stokes operator does not depend on T (Boussinesq: T is only in the body
 // force), so the factorised StokesProblem serves every iteration; only the
 // right-hand side changes. The coupled flow is not affine in (Q, g, beta dT):

@@ -186,7 +186,7 @@ struct FlowForcing {
 
 struct FlowSolveReport {
   std::string method;              ///< "direct LU (UMFPACK)", "Schur CG (CHOLMOD, pressure mass)", ...
-  int iterations = 0;              ///< Schur CG iterations (0 for direct)
+  int iterations = 0;              ///< Schur CG iterations (0 for direct; solve_many with block CG: the shared block count)
   double schur_relative_residual = 0.0;  ///< final preconditioned CG residual / initial (0 for direct)
   double relative_residual = 0.0;  ///< ||K x - b|| / ||b|| of the whole (eliminated) system
   double solve_s = 0.0;            ///< wall time of this solve (rhs + solve; solve_many: batch time / batch size) [s]

@@ -69,7 +69,11 @@
 // Positivity. SUPG is not monotone: a bolus of radius 2.4 h at cell Peclet 40
 // dips to -4 % of its maximum at first (Galerkin -7.6 %), -2.5 % later
 // (Galerkin -4.7 %); lumping M makes it worse (-12 %), so M stays consistent
-// (tests/physics/test_transport_routes.cpp, SupgStaysNearlyPositive).
+// (tests/physics/test_transport_routes.cpp, SupgStaysNearlyPositive). On the
+// `normal` eye mesh (bimatoprost D, cell Pe up to 317) every route dips to
+// -11..-14 % of the maximum while its source is sharper than the mesh (bolus
+// R = 0.5 mm, the corneal flux boundary layer, a 0.2 mm rod smoothed over
+// 0.05 mm) and to -2.5 % from t* ~ 0.5 on.
 //
 // Not implemented: porosity weighting of the pore fluid (dc/dt is not scaled
 // by the porosity in the TM or implant), crosswind/shock-capturing terms,

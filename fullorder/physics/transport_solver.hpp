@@ -38,6 +38,13 @@
 // reference mass / fluid volume) and absolute_tolerance * reference mass on the
 // scalar masses.
 //
+// Cost (2 cores shared with other jobs, load average 6-10): `normal` eye mesh,
+// P1 (25 796 dofs), upright flow, t* in [0, 2] with 200 outputs, rtol 1e-5:
+// injection 70 s (1045 steps, 1577 Newton iterations, 38 factorisations of
+// 0.4 s, 335 MB), implant 116 s (944 / 1550 / 32), lens 66 s (727 / 1094 / 33);
+// about 2 LU solves of ~20 ms per Newton iteration dominate. P2 on `tiny`
+// (11 582 dofs) already takes 65 s: P2 is for verification on small meshes.
+//
 // Not implemented: an IDA (DAE, no M_eff solve) back end; time-dependent
 // velocity (saccades); iterative linear solvers for large P2 meshes.
 #include "physics/transport.hpp"
