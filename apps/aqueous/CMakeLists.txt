@@ -2,6 +2,7 @@
 add_executable(aqueous
   main.cpp
   common_options.cpp
+  child_process.cpp
   pipeline.cpp
   pipeline_flow.cpp
   field_helpers.cpp

@@ -4,16 +4,13 @@
 // resident memory is its own (getrusage of the child via wait4), not the
 // running maximum of one long process.
 #include "common/error.hpp"
+#include "child_process.hpp"
 #include "common_options.hpp"
 #include "io/atomic_file.hpp"
 #include "io/json_output.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -22,48 +19,6 @@
 #include <sstream>
 
 namespace aqueous::app {
-namespace {
-
-struct ChildResult {
-  int exit_code = -1;
-  double wall_s = 0;
-  double peak_rss_mb = 0;
-};
-
-ChildResult run_child(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  Stopwatch clock;
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    // The child's report would interleave with the table: silence its stdout.
-    const int devnull = open("/dev/null", O_WRONLY);
-    if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
-    execv("/proc/self/exe", argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  ChildResult r;
-  r.wall_s = clock.seconds();
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
-  return r;
-}
-
-std::vector<std::string> split_csv(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-}  // namespace
-
 Command add_bench_flow_command(CLI::App& bench);  // cmd_bench_flow.cpp
 
 Command add_bench_command(CLI::App& root) {
@@ -91,9 +46,9 @@ Command add_bench_command(CLI::App& root) {
     nlohmann::json rows = nlohmann::json::array();
     io::CsvWriter csv(out_dir + "/bench_mesh.csv", {"preset", "elements", "nodes", "wall_s", "peak_rss_mb"});
     std::printf("%-8s %10s %10s %9s %12s\n", "preset", "elements", "nodes", "wall_s", "peak_rss_MB");
-    for (const auto& p : split_csv(presets)) {
+    for (const auto& p : split_comma_list(presets)) {
       const std::string dir = out_dir + "/" + p;
-      const ChildResult r = run_child({"aqueous", "mesh", "--config", config, "--preset", p, "--out", dir, "--quiet"});
+      const ChildResult r = run_self_silenced({"aqueous", "mesh", "--config", config, "--preset", p, "--out", dir, "--quiet"});
       if (r.exit_code != 0)
         throw InputError("bench: 'aqueous mesh --preset " + p + "' failed with exit code " + std::to_string(r.exit_code));
       std::ifstream in(dir + "/mesh_summary.json");

@@ -7,9 +7,11 @@
 // child via wait4); dofs, iterations and the step times come from the child's
 // DIR/<preset>/{mesh,heat,flow}_summary.json.
 #include "common/error.hpp"
+#include "child_process.hpp"
 #include "common_options.hpp"
 #include "io/atomic_file.hpp"
 #include "io/json_output.hpp"
+#include "mesh/mesh_sizing.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -27,36 +29,6 @@
 
 namespace aqueous::app {
 namespace {
-
-struct ChildRun {
-  int exit_code = -1;
-  double wall_s = 0;
-  double peak_rss_mb = 0;
-};
-
-// As in cmd_bench.cpp: fork + exec of this executable, stdout to /dev/null, wait4 for the rusage.
-ChildRun run_silenced(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  Stopwatch clock;
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    const int devnull = open("/dev/null", O_WRONLY);
-    if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
-    execv("/proc/self/exe", argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  ChildRun r;
-  r.wall_s = clock.seconds();
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;
-  return r;
-}
 
 nlohmann::json read_json(const std::string& path) {
   std::ifstream in(path);
@@ -95,12 +67,13 @@ Command add_bench_flow_command(CLI::App& bench) {
   c.app = cmd;
   c.run = [opts]() {
     const auto& o = *opts;
-    io::ensure_output_dir(o.out_dir);
     std::vector<std::string> presets;
     std::stringstream ss(o.presets);
     for (std::string item; std::getline(ss, item, ',');)
       if (!item.empty()) presets.push_back(item);
     if (presets.empty()) throw InputError("bench flow: --presets '" + o.presets + "' names no preset");
+    for (const auto& p : presets) (void)mesh::mesh_preset(p);  // unknown name: one line, before any run
+    io::ensure_output_dir(o.out_dir);
 
     nlohmann::json rows = nlohmann::json::array();
     io::CsvWriter csv(o.out_dir + "/bench_flow.csv",
@@ -117,7 +90,7 @@ Command add_bench_flow_command(CLI::App& bench) {
       }
       double load[1] = {0.0};  // machine load before the run: other jobs on the 2 cores distort the times
       getloadavg(load, 1);
-      const ChildRun r = run_silenced(args);
+      const ChildResult r = run_self_silenced(args);
       if (r.exit_code != 0)
         throw InputError("bench flow: 'aqueous flow --preset " + p + "' failed with exit code " +
                          std::to_string(r.exit_code));

@@ -12,6 +12,7 @@
 // % difference: 100 (phi_k - phi_(k-1)) / phi_k, relative to the finer of the
 // two presets, the way the paper's Table 2 is computed (36.053 vs 35.621: 1.19 %).
 #include "common/error.hpp"
+#include "child_process.hpp"
 #include "common_options.hpp"
 #include "fem/richardson.hpp"
 #include "io/atomic_file.hpp"
@@ -52,44 +53,6 @@ const std::map<std::string, PaperRow>& paper_table() {
   return t;
 }
 
-struct Child {
-  int exit_code = -1;
-  double wall_s = 0;
-  double peak_rss_mb = 0;
-};
-
-/// Runs this executable with args (stdout silenced, stderr kept), waits, returns its cost.
-Child run_self(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  Stopwatch clock;
-  std::fflush(stdout);
-  const pid_t pid = fork();
-  if (pid < 0) throw std::runtime_error("mesh-study: fork failed");
-  if (pid == 0) {
-    const int devnull = open("/dev/null", O_WRONLY);
-    if (devnull >= 0) dup2(devnull, STDOUT_FILENO);
-    execv("/proc/self/exe", argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  rusage ru{};
-  wait4(pid, &status, 0, &ru);
-  Child c;
-  c.wall_s = clock.seconds();
-  c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  c.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
-  return c;
-}
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ',');)
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 struct Row {
   std::string preset;
@@ -181,7 +144,7 @@ Command add_mesh_study_command(CLI::App& root) {
       "Smoke:   aqueous mesh-study --config paper --presets tiny --out out/mesh-study-tiny");
 
   return {cmd, [opts, presets]() {
-            const auto list = split_list(*presets);
+            const auto list = split_comma_list(*presets);
             if (list.empty()) throw InputError("mesh-study: --presets is empty");
             for (const auto& p : list) (void)mesh::mesh_preset(p);  // unknown names fail before any run
             const scenario::Scenario sc = opts->load();            // so do bad --set values
@@ -195,7 +158,7 @@ Command add_mesh_study_command(CLI::App& root) {
                                                "--out", dir, "--quiet"};
               for (const auto& o : opts->overrides) args.insert(args.end(), {"--set", o});
               log("mesh-study: preset '" + p + "' (aqueous flow in " + dir + ")");
-              const Child c = run_self(args);
+              const ChildResult c = run_self_silenced(args);
               if (c.exit_code != 0)
                 throw SolverError("mesh-study: 'aqueous flow --preset " + p + "' failed with exit code " +
                                   std::to_string(c.exit_code) + " (its message is above)");
