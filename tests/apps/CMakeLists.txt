@@ -9,6 +9,10 @@ foreach(cmd run mesh heat)
   add_test(NAME app.${cmd}.help COMMAND ${AQ} ${cmd} --help)
 endforeach()
 add_test(NAME app.bench.mesh.help COMMAND ${AQ} bench mesh --help)
+add_test(NAME app.bench.flow.help COMMAND ${AQ} bench flow --help)
+add_test(NAME app.bench.flow.tiny COMMAND ${AQ} bench flow --presets tiny --out ${SMOKE}/bench-flow)
+add_test(NAME app.bad.bench_flow_preset COMMAND ${EXPECT} 2 "nope" "${SMOKE}/bench-flow-bad/*" --
+         ${AQ} bench flow --presets tiny,nope --out ${SMOKE}/bench-flow-bad)
 
 add_test(NAME app.run.tiny COMMAND ${AQ} run --config paper --preset tiny --quiet --out ${SMOKE}/run-tiny)
 add_test(NAME app.heat.physiological.tiny
