@@ -26,13 +26,7 @@ struct DuctCase {
   DuctCase() : mesh(aqueous::mesh::box_mesh({0, 0, 0}, {3e-3, 1e-3, 1e-3}, 6, 3, 3)) {
     add_region(mesh, 2, "porous", [](const Eigen::Vector3d& x) { return x(0) > 2.2e-3 && x(1) > 0.5e-3; });
   }
-  FlowBoundaries boundaries() const {
-    FlowBoundaries b;
-    b.no_slip = {kYmin, kYmax, kZmin, kZmax};
-    b.inflow = {kXmin};
-    b.outlet = {kXmax};
-    return b;
-  }
+  FlowBoundaries boundaries() const { return duct_boundaries(); }
   FlowParams params() const {
     FlowParams p = water();
     p.permeability_m2 = {{2, 1e-9}};

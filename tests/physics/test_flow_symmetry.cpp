@@ -113,10 +113,7 @@ TEST(FlowSymmetry, RegionGradDivFixesTheInterfaceFluxOfThatRegion) {
   add_region(mesh, 2, "entrance", [&](const Eigen::Vector3d& x) { return x(0) < a; });
   add_plane_interface(mesh, 7, "section", 0, a);
   const FESpace V(mesh, 2), Q(mesh, 1);
-  FlowBoundaries bc;
-  bc.no_slip = {kYmin, kYmax, kZmin, kZmax};
-  bc.inflow = {kXmin};
-  bc.outlet = {kXmax};
+  const FlowBoundaries bc = duct_boundaries();
   double error[2] = {0, 0}, div_rest[2] = {0, 0};
   for (int k = 0; k < 2; ++k) {
     FlowParams params = water();
@@ -139,10 +136,7 @@ TEST(FlowSymmetry, RegionGradDivFixesTheInterfaceFluxOfThatRegion) {
 TEST(FlowSymmetry, RejectsNegativeRegionGradDiv) {
   const auto mesh = aqueous::mesh::box_mesh({0, 0, 0}, {1e-3, 1e-3, 1e-3}, 2, 2, 2);
   const FESpace V(mesh, 2), Q(mesh, 1);
-  FlowBoundaries bc;
-  bc.no_slip = {kYmin, kYmax, kZmin, kZmax};
-  bc.inflow = {kXmin};
-  bc.outlet = {kXmax};
+  const FlowBoundaries bc = duct_boundaries();
   FlowParams params = water();
   params.grad_div_region_Pa_s = {{1, -1.0}};
   EXPECT_THROW(StokesProblem(V, Q, params, bc), aqueous::InputError);

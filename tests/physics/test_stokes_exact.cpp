@@ -141,13 +141,7 @@ namespace {
 // Square duct along x, no-slip sides, uniform inflow on xmin, outlet on xmax.
 struct Duct {
   aqueous::mesh::Mesh mesh = box_mesh({0, 0, 0}, {3e-3, 1e-3, 1e-3}, 6, 3, 3);
-  FlowBoundaries boundaries() const {
-    FlowBoundaries b;
-    b.no_slip = {kYmin, kYmax, kZmin, kZmax};
-    b.inflow = {kXmin};
-    b.outlet = {kXmax};
-    return b;
-  }
+  FlowBoundaries boundaries() const { return duct_boundaries(); }
 };
 
 constexpr double kQ = 2.5e-9 / 60.0;  // 2.5 uL/min in m^3/s

@@ -127,10 +127,7 @@ TEST(StokesPhysics, LocalMassBalanceThroughPorousPlug) {
   add_plane_interface(mesh, 7, "plug_in", 0, a);
   add_plane_interface(mesh, 8, "plug_out", 0, b);
   const FESpace V(mesh, 2), Q(mesh, 1);
-  FlowBoundaries bc;
-  bc.no_slip = {kYmin, kYmax, kZmin, kZmax};
-  bc.inflow = {kXmin};
-  bc.outlet = {kXmax};
+  const FlowBoundaries bc = duct_boundaries();
   double previous_error = 0.0;
   for (double gamma_over_mu : {0.0, 10.0}) {
     FlowParams params = water();
@@ -170,10 +167,7 @@ TEST(StokesPhysics, PorousGradDivRestoresMassBalanceInDarcyPlug) {
   add_plane_interface(mesh, 7, "plug_in", 0, a);
   add_plane_interface(mesh, 8, "plug_out", 0, b);
   const FESpace V(mesh, 2), Q(mesh, 1);
-  FlowBoundaries bc;
-  bc.no_slip = {kYmin, kYmax, kZmin, kZmax};
-  bc.inflow = {kXmin};
-  bc.outlet = {kXmax};
+  const FlowBoundaries bc = duct_boundaries();
   double interface_error[2] = {0, 0};  // max over both interfaces of |flux - Q| / Q
   for (int k = 0; k < 2; ++k) {
     FlowParams params = water();

@@ -23,6 +23,15 @@ namespace aqueous::physics::test {
 enum Side : int { kXmin = 1, kXmax = 2, kYmin = 3, kYmax = 4, kZmin = 5, kZmax = 6 };
 
 /// Aqueous-humour-like constants (water near 35 C).
+/// Box duct along x: no slip on the four sides, uniform inflow on xmin, outlet on xmax.
+inline FlowBoundaries duct_boundaries() {
+  FlowBoundaries b;
+  b.no_slip = {kYmin, kYmax, kZmin, kZmax};
+  b.inflow = {kXmin};
+  b.outlet = {kXmax};
+  return b;
+}
+
 inline FlowParams water() {
   FlowParams p;
   p.viscosity_Pa_s = 0.7e-3;
