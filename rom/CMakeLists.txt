@@ -12,6 +12,7 @@ add_library(aqueous_rom STATIC
   lti_solver.cpp
   sources.cpp
   error_estimator.cpp
+  output_adjoint.cpp
   route_model.cpp
   rom_file.cpp
 )

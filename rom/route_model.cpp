@@ -297,6 +297,8 @@ RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, co
     if (!mesh || !mass) throw InputError("injection reduced model: needs the mesh and mass matrix of the ROM file");
     injection_ = std::make_unique<InjectionProjector>(*mesh, *mass, model.basis, model.injection_radius_m);
   }
+  // the per-flow part at the trained flow now, so that the first query costs what every later one does
+  if (model.rank() > 0 && model.reference.velocity_coefficients.size() > 0) flow(Query{});
 }
 RouteEvaluator::~RouteEvaluator() = default;
 RouteEvaluator::RouteEvaluator(RouteEvaluator&&) noexcept = default;
@@ -372,8 +374,9 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   std::vector<ReducedRelease> releases;
   Eigen::VectorXd weights;  // source weights l (N_s)
   double rate = 0.0;
+  InjectionProjector::Result ic;
   if (m.route == Route::injection) {
-    const InjectionProjector::Result ic = injection_->project(q.location_m, q.dose);
+    ic = injection_->project(q.location_m, q.dose);
     a0 = ic.reduced;
     res.initial_error = std::sqrt(std::max(0.0, ic.norm_squared - a0.squaredNorm()));
     if (tr.n_runs > 0 && ((q.location_m - tr.location_min_m).minCoeff() < 0.0 || (tr.location_max_m - q.location_m).minCoeff() < 0.0))
@@ -447,6 +450,29 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   for (const std::string& name : m.cv_outputs)
     for (std::size_t j = 0; j < m.outputs.size(); ++j)
       if (m.outputs[j].name == name) cv_index.push_back(static_cast<int>(j));
+  // injection at the reference flow and the trained times: fluid and outputs exactly
+  // from the output adjoint (output_adjoint.hpp) instead of the POD model
+  AdjointOutputs dual;
+  if (m.route == Route::injection && !m.dual.empty() && fc.reference && m.dual.matches_times(t)) {
+    dual = evaluate_output_adjoint(m.dual, ic.dofs, ic.values);
+    res.adjoint_outputs = true;
+    const int jf = m.dual.index_of("fluid");
+    if (jf >= 0)
+      for (Eigen::Index n = 0; n < N; ++n) {
+        res.fluid[n] = dual.value(jf, n);
+        res.retention[n] = res.fluid[n] / q.dose;
+        res.cleared[n] = q.dose - res.fluid[n] + res.created[n];  // mass balance (no source)
+      }
+    for (OutputSeries& s : res.outputs) {
+      const int j = m.dual.index_of(s.name);
+      if (j < 0) continue;
+      const double vol = m.dual.volumes_m3[j];
+      for (Eigen::Index n = 0; n < N; ++n) {
+        s.value[n] = dual.value(j, n);
+        s.mean[n] = s.value[n] / vol;
+      }
+    }
+  }
   res.cv.resize(N);
   for (Eigen::Index n = 0; n < N; ++n) {
     std::vector<double> means;
@@ -498,6 +524,17 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       res.outputs[j].mean_error.resize(N);
       for (Eigen::Index n = 0; n < N; ++n)
         res.outputs[j].mean_error[n] = vol > 0.0 ? dn * delta(n) / vol : std::numeric_limits<double>::quiet_NaN();
+    }
+    if (res.adjoint_outputs) {  // the adjoint's truncation bound replaces the Cauchy-Schwarz bounds
+      const int jf = m.dual.index_of("fluid");
+      for (Eigen::Index n = 0; n < N && jf >= 0; ++n) {
+        res.retention_error[n] = dual.bound(jf, n) / q.dose;
+        res.cleared_error[n] = res.retention_error[n];
+      }
+      for (OutputSeries& s : res.outputs) {
+        const int j = m.dual.index_of(s.name);
+        for (Eigen::Index n = 0; n < N && j >= 0; ++n) s.mean_error[n] = dual.bound(j, n) / m.dual.volumes_m3[j];
+      }
     }
     // |dCV| <= (|dsigma| + CV |dmu|) / (mu - |dmu|), |dsigma| <= |dQ|_2 / sqrt(nq), |dmu| <= sum dQ / nq
     res.cv_error.assign(N, std::numeric_limits<double>::quiet_NaN());

@@ -26,6 +26,7 @@
 #include "rom/error_estimator.hpp"
 #include "rom/full_order.hpp"
 #include "rom/lti_solver.hpp"
+#include "rom/output_adjoint.hpp"
 #include "rom/pod.hpp"
 #include "rom/reduced_operators.hpp"
 #include "rom/snapshot_store.hpp"
@@ -81,6 +82,7 @@ struct RouteModel {
   std::vector<double> source_angles_deg;  ///< implant grid (empty otherwise)
   Eigen::MatrixXd source_reduced;         ///< Phi^T s_g (r x N_s): implant grid, lens (1), injection (0)
   EstimatorData estimator;
+  OutputAdjoint dual;                     ///< injection: adjoint outputs (empty: outputs from the POD model)
   TrainedRange trained;
   std::vector<std::string> snapshot_files;
 
@@ -199,6 +201,7 @@ struct QueryResult {
   Eigen::MatrixXd states;                   ///< a(t_n) (r x N) if keep_states
   std::vector<std::string> warnings;        ///< outside the trained range, flow not the reference, ...
   double solve_s = 0.0;                     ///< wall time of evaluate()
+  bool adjoint_outputs = false;             ///< fluid, outputs and CV from the output adjoint (output_adjoint.hpp)
   bool modal = true;                        ///< modal path (false: matrix-exponential fallback, lti_solver.hpp)
   double eigenvector_condition = 0.0;       ///< cond(V) of the reduced modes
 };
@@ -208,6 +211,7 @@ class RouteEvaluator {
 public:
   /// @param[in] model  must outlive the evaluator
   /// @param[in] mesh, mass  needed for the injection route (local initial condition)
+  /// Prepares the per-flow part (reduced modes, residual form) at the trained flow here.
   RouteEvaluator(const RouteModel& model, const MeshData* mesh = nullptr, const SparseMatrix* mass = nullptr);
   ~RouteEvaluator();
   RouteEvaluator(RouteEvaluator&&) noexcept;

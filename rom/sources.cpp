@@ -190,6 +190,8 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
   const double scale = dose / integral;
   res.reduced *= scale;
   res.norm_squared = norm2 * scale * scale;
+  res.values = scale * g;
+  res.dofs = std::move(local);
   return res;
 }
 

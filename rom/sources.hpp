@@ -53,6 +53,8 @@ public:
     int n_local = 0;             ///< vertices used
     int cell = -1;               ///< cell containing x0
     int region = 0;              ///< its region tag
+    std::vector<int> dofs;       ///< the local vertices (increasing)
+    Eigen::VectorXd values;      ///< c0 at them (zero elsewhere)
   };
   /// @throws InputError naming the location if x0 is outside the mesh or the bolus is unresolved
   Result project(const Eigen::Vector3d& x0_m, double dose) const;

@@ -158,6 +158,22 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       cal_json = {{"factor", cal.factor}, {"true_errors", cal.true_errors}, {"estimates", cal.estimates},
                   {"effectivities", cal.effectivities}};
     }
+    // injection: outputs for any point from the adjoint of each output (rom/output_adjoint.hpp)
+    nlohmann::json adjoint_json;
+    if (route == rom::Route::injection) {
+      log("train injection: adjoint runs of the fluid mass and the " + std::to_string(fo.outputs.size()) + " outputs");
+      std::vector<rom::OutputFunctional> functionals;
+      const Eigen::VectorXd fluid = fo.ops.mass * Eigen::VectorXd::Ones(fo.ops.n_dofs());
+      functionals.push_back({"fluid", fluid, fluid.sum()});
+      for (const auto& o : fo.outputs) functionals.push_back(o);
+      rm.dual = rom::compute_output_adjoint(fo.ops, rm.reference, functionals, store.run(0).times_s);
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "train injection: output adjoint rank %d of %d states, %.1f s", rm.dual.rank(),
+                    static_cast<int>(functionals.size()) * rm.dual.n_times(), rm.dual.offline_s);
+      log(msg);
+      adjoint_json = {{"rank", rm.dual.rank()}, {"offline_s", rm.dual.offline_s},
+                      {"max_truncation", rm.dual.truncation.maxCoeff()}};
+    }
     // trained ranges: the whole candidate set the estimate was checked on
     if (route == rom::Route::implant) {
       rm.trained.timescale_min_s = s.implant_timescale_s[0], rm.trained.timescale_max_s = s.implant_timescale_s[1];
@@ -174,7 +190,7 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       rm.trained.location_min_m = lo, rm.trained.location_max_m = hi;
     }
     report["routes"][route_name] = {{"runs", store.n_runs()}, {"rank", rm.rank()}, {"steps", steps}, {"calibration", cal_json},
-                                    {"full_order_s", full_order_s},
+                                    {"adjoint", adjoint_json}, {"full_order_s", full_order_s},
                                     {"offline_s", full_clock_total.seconds()}, {"candidates", candidates.size()}};
     model.set_route(std::move(rm));
   }

@@ -130,11 +130,14 @@ TEST(FlowBasis, LockstepSchurCgEqualsSingleSolves) {
     }
     const std::vector<FlowSolution> many = problem.solve_many(forcings);
     ASSERT_EQ(many.size(), forcings.size());
+    // both stop at a preconditioned residual reduction of 1e-10; their rounding differs
+    // (blocked products), so the solutions agree to ~1e-10 times the conditioning: 1e-9
+    // (1.4e-10 measured on an AMD EPYC with OpenBLAS)
     for (int j = 0; j < 4; ++j) {
       const FlowSolution one = problem.solve(forcings[j]);
-      EXPECT_NEAR(relative_difference(many[j].velocity_m_s, one.velocity_m_s), 0.0, 1e-10)
+      EXPECT_NEAR(relative_difference(many[j].velocity_m_s, one.velocity_m_s), 0.0, 1e-9)
           << "c_porous " << c_porous << ", forcing " << j;
-      EXPECT_NEAR(relative_difference(many[j].pressure_Pa, one.pressure_Pa), 0.0, 1e-10)
+      EXPECT_NEAR(relative_difference(many[j].pressure_Pa, one.pressure_Pa), 0.0, 1e-9)
           << "c_porous " << c_porous << ", forcing " << j;
       EXPECT_NEAR(many[j].report.iterations, one.report.iterations, 1) << "c_porous " << c_porous << ", forcing " << j;
       EXPECT_GT(many[j].report.iterations, 0);

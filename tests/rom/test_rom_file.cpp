@@ -62,6 +62,11 @@ TEST(RomFile, RoundTripAndBadFiles) {
   model.mesh = rom::mesh_data(box.mesh);
   for (rom::Route r : {rom::Route::injection, rom::Route::implant, rom::Route::lens})
     model.set_route(rom::build_route_model(r, Phi, ops, src, build));
+  {  // injection outputs from the adjoint at the query times below (output_adjoint.hpp)
+    const Eigen::VectorXd fluid = ops.mass * Eigen::VectorXd::Ones(ops.n_dofs());
+    model.route(rom::Route::injection).dual =
+        rom::compute_output_adjoint(ops, build.reference, {{"fluid", fluid, fluid.sum()}, half}, {0.0, 0.1, 0.5, 1.0});
+  }
   model.route(rom::Route::lens).trained.timescale_min_s = 0.5;
   model.route(rom::Route::lens).snapshot_files = {"a/transport.h5", "b/transport.h5"};
   const auto path = dir / "rom.h5";
@@ -74,6 +79,8 @@ TEST(RomFile, RoundTripAndBadFiles) {
   const nlohmann::json info = rom::rom_info(back);
   EXPECT_DOUBLE_EQ(info["routes"]["lens"]["timescale_s"][0].get<double>(), 0.5);
   EXPECT_EQ(info["routes"]["implant"]["source_grid_points"].get<int>(), 5);
+  EXPECT_EQ(info["routes"]["injection"]["output_adjoint"]["rank"].get<int>(), model.route(rom::Route::injection).dual.rank());
+  EXPECT_FALSE(info["routes"]["implant"].contains("output_adjoint"));
   for (rom::Route r : {rom::Route::injection, rom::Route::implant, rom::Route::lens}) {
     rom::RouteEvaluator a = model.evaluator(r), b = back.evaluator(r);
     rom::Query q;
@@ -82,6 +89,8 @@ TEST(RomFile, RoundTripAndBadFiles) {
     q.location_m = Eigen::Vector3d(0.4, 0.5, 0.5);
     q.times_s = {0.0, 0.1, 0.5, 1.0};
     const rom::QueryResult x = a.evaluate(q), y = b.evaluate(q);
+    EXPECT_EQ(x.adjoint_outputs, r == rom::Route::injection);
+    EXPECT_EQ(y.adjoint_outputs, x.adjoint_outputs);
     for (std::size_t n = 0; n < q.times_s.size(); ++n) {
       EXPECT_DOUBLE_EQ(x.retention[n], y.retention[n]);
       EXPECT_DOUBLE_EQ(x.cleared[n], y.cleared[n]);

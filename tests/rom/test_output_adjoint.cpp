@@ -1,0 +1,166 @@
+// Output adjoint of the injection route (rom/output_adjoint.hpp): with a poor
+// field basis (random, r = 6) the injection outputs still equal the full order's
+// at any injection point, because they come from the adjoint states; with a
+// coarse SVD tolerance the stored truncation bound still bounds the true error.
+#include "common/error.hpp"
+#include "physics/transport_solver.hpp"
+#include "physics/transport_sources.hpp"
+#include "rom/output_adjoint.hpp"
+#include "rom/pod.hpp"
+#include "rom/route_model.hpp"
+#include "rom/transport_adapter.hpp"
+#include "rom_test_utils.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace aqueous {
+namespace {
+
+constexpr double kRadius = 0.15, kDose = 2.0;
+
+/// q1..q4: the quarters x < 1/2 / y < 1/2 of the unit cube, w = M chi (vertex indicator)
+std::vector<rom::OutputFunctional> quarters(const mesh::Mesh& mesh, const rom::SparseMatrix& M) {
+  std::vector<rom::OutputFunctional> out;
+  for (int q = 0; q < 4; ++q) {
+    Eigen::VectorXd chi = Eigen::VectorXd::Zero(M.rows());
+    for (int v = 0; v < mesh.n_vertices(); ++v) {
+      const Eigen::Vector3d& x = mesh.vertices[static_cast<std::size_t>(v)];
+      const int iq = (x.x() < 0.5 ? 0 : 1) + (x.y() < 0.5 ? 0 : 2);
+      if (iq == q) chi(v) = 1.0;
+    }
+    const Eigen::VectorXd w = M * chi;
+    out.push_back({"q" + std::to_string(q + 1), w, w.sum()});
+  }
+  return out;
+}
+
+struct BoxInjection {
+  test::BoxTransport box{6, 1.0, 0.7, 0.02};
+  rom::FullOrderOperators ops = rom::full_order_operators(*box.op);
+  rom::MeshData mesh = rom::mesh_data(box.mesh);
+  std::vector<rom::OutputFunctional> outputs = quarters(box.mesh, ops.mass);
+  std::vector<double> times = {0.0, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.0};
+  rom::ReferenceFlow flow{box.reference_coefficients, box.diffusivity_m2_s, rom::AdvectionForm::conservative};
+
+  std::vector<rom::OutputFunctional> functionals() const {
+    std::vector<rom::OutputFunctional> f;
+    const Eigen::VectorXd fluid = ops.mass * Eigen::VectorXd::Ones(ops.n_dofs());
+    f.push_back({"fluid", fluid, fluid.sum()});
+    for (const auto& o : outputs) f.push_back(o);
+    return f;
+  }
+  /// full-order states of an injection at x0 (tight tolerances)
+  Eigen::MatrixXd full_order(const Eigen::Vector3d& x0) const {
+    physics::TransportProblem problem;
+    problem.velocity_coefficients = box.reference_coefficients;
+    problem.diffusivity_m2_s = box.diffusivity_m2_s;
+    problem.initial_concentration = physics::injection_bolus(*box.op, x0, kRadius, kDose);
+    physics::TransportSolverOptions so;
+    so.bdf.relative_tolerance = 1e-10;
+    so.absolute_tolerance = 1e-13;
+    so.bdf.stop_at_outputs = true;
+    physics::TransportSolver solver(*box.op, problem, so);
+    const std::vector<physics::TransportState> states = solver.solve(times);
+    Eigen::MatrixXd full(ops.n_dofs(), static_cast<Eigen::Index>(times.size()));
+    for (std::size_t k = 0; k < states.size(); ++k) full.col(static_cast<Eigen::Index>(k)) = states[k].concentration;
+    return full;
+  }
+};
+
+TEST(RomOutputAdjoint, InjectionOutputsEqualTheFullOrderWithAPoorFieldBasis) {
+  const BoxInjection s;
+  std::mt19937 gen(3);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXd Phi(s.ops.n_dofs(), 6);
+  for (Eigen::Index i = 0; i < Phi.size(); ++i) Phi.data()[i] = g(gen);
+  rom::m_orthonormalise(Phi, s.ops.mass);
+  rom::BuildOptions build;
+  build.reference = s.flow;
+  build.outputs = s.outputs;
+  rom::RouteSources src;
+  src.injection_radius_m = kRadius;
+  rom::RouteModel model = rom::build_route_model(rom::Route::injection, Phi, s.ops, src, build);
+  rom::AdjointOptions ao;
+  ao.relative_tolerance = 1e-10;
+  ao.svd_tolerance = 1e-14;
+  model.dual = rom::compute_output_adjoint(s.ops, s.flow, s.functionals(), s.times, ao);
+  rom::RouteEvaluator ev(model, &s.mesh, &s.ops.mass);
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.3, 0.41, 0.52), Eigen::Vector3d(0.72, 0.2, 0.35)}) {
+    rom::Query q;
+    q.dose = kDose;
+    q.times_s = s.times;
+    q.location_m = x0;
+    q.keep_states = true;
+    const rom::QueryResult res = ev.evaluate(q);
+    ASSERT_TRUE(res.adjoint_outputs);
+    const Eigen::MatrixXd full = s.full_order(x0);
+    double retention_error = 0.0, mean_error = 0.0, cv_error = 0.0, bound = 0.0;
+    for (std::size_t k = 0; k < s.times.size(); ++k) {
+      const Eigen::VectorXd c = full.col(static_cast<Eigen::Index>(k));
+      retention_error = std::max(retention_error, std::abs(res.retention[k] - s.functionals()[0].weights.dot(c) / kDose));
+      std::vector<double> means;
+      for (std::size_t j = 0; j < s.outputs.size(); ++j) {
+        const double mean = s.outputs[j].weights.dot(c) / s.outputs[j].volume_m3;
+        means.push_back(mean);
+        mean_error = std::max(mean_error, std::abs(res.outputs[j].mean[k] - mean) / (kDose / s.outputs[j].volume_m3));
+      }
+      // CV = std / mean: its error grows as 1/retention once the drug has left (the box flushes in ~1)
+      if (res.retention[k] > 0.05) cv_error = std::max(cv_error, std::abs(res.cv[k] - rom::coefficient_of_variation(means)));
+      bound = std::max(bound, res.retention_error[k]);
+    }
+    const rom::TrueError te = rom::true_error(model, res, full, s.ops.mass, kDose);
+    std::printf("adjoint outputs at (%.2f, %.2f, %.2f), rank %d: max retention error %.1e, max quarter-mean error %.1e "
+                "(of dose/volume), max CV error %.1e (retention > 0.05; final retention %.1e), retention bound %.1e; field error of the r = 6 basis %.2f\n",
+                x0.x(), x0.y(), x0.z(), model.dual.rank(), retention_error, mean_error, cv_error, res.retention.back(), bound,
+                te.relative_field_error);
+    EXPECT_LT(retention_error, 1e-7);
+    EXPECT_LT(mean_error, 1e-7);
+    EXPECT_LT(cv_error, 1e-6);
+    EXPECT_GT(te.relative_field_error, 0.1);  // the basis is poor: the outputs did not come from it
+  }
+}
+
+TEST(RomOutputAdjoint, TruncationBoundHoldsAtACoarseSvdTolerance) {
+  const BoxInjection s;
+  const std::vector<rom::OutputFunctional> f = s.functionals();
+  rom::AdjointOptions exact, coarse;
+  exact.relative_tolerance = coarse.relative_tolerance = 1e-10;
+  exact.svd_tolerance = 1e-15;
+  coarse.svd_tolerance = 1e-3;
+  const rom::OutputAdjoint a = rom::compute_output_adjoint(s.ops, s.flow, f, s.times, exact);
+  const rom::OutputAdjoint b = rom::compute_output_adjoint(s.ops, s.flow, f, s.times, coarse);
+  ASSERT_LT(b.rank(), a.rank());
+  const rom::InjectionProjector proj(s.mesh, s.ops.mass, Eigen::MatrixXd::Zero(s.ops.n_dofs(), 1), kRadius);
+  int tight = 0;
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.2, 0.3, 0.5), Eigen::Vector3d(0.5, 0.5, 0.5),
+                                    Eigen::Vector3d(0.8, 0.7, 0.25)}) {
+    const rom::InjectionProjector::Result ic = proj.project(x0, kDose);
+    const rom::AdjointOutputs ya = rom::evaluate_output_adjoint(a, ic.dofs, ic.values);
+    const rom::AdjointOutputs yb = rom::evaluate_output_adjoint(b, ic.dofs, ic.values);
+    double worst_ratio = 0.0;
+    for (Eigen::Index i = 0; i < ya.value.size(); ++i) {
+      const double err = std::abs(yb.value(i) - ya.value(i));
+      EXPECT_LE(err, yb.bound(i) * (1.0 + 1e-9) + ya.bound(i) + 1e-12 * kDose) << "entry " << i;
+      worst_ratio = std::max(worst_ratio, err / std::max(yb.bound(i), 1e-300));
+    }
+    std::printf("coarse adjoint (rank %d of %d): max |error| / bound = %.2f\n", b.rank(), a.rank(), worst_ratio);
+    if (worst_ratio > 1e-3) ++tight;
+  }
+  EXPECT_GT(tight, 0);  // the bound is not vacuous: the truncation error is visible
+}
+
+TEST(RomOutputAdjoint, RefusesBadInput) {
+  const BoxInjection s;
+  std::vector<rom::OutputFunctional> f = s.functionals();
+  EXPECT_THROW(rom::compute_output_adjoint(s.ops, s.flow, {}, s.times), InputError);
+  EXPECT_THROW(rom::compute_output_adjoint(s.ops, s.flow, f, {0.0, 1.0, 1.0}), InputError);
+  f[1].volume_m3 = 0.0;
+  EXPECT_THROW(rom::compute_output_adjoint(s.ops, s.flow, f, s.times), InputError);
+}
+
+}  // namespace
+}  // namespace aqueous
