@@ -176,17 +176,20 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
     throw InputError("injection radius " + std::to_string(radius_ * 1e3) +
                      " mm is not resolved by the mesh (no node within 2.6 radii of the centre)");
   double integral = 0.0, norm2 = 0.0;
-  res.reduced = Eigen::VectorXd::Zero(mass_basis_t_.rows());
+  // g on all vertices (zero off the local set) for g^T M g: a dense scatter is cheaper
+  // than searching the local list for every matrix entry
+  Eigen::VectorXd g_all = Eigen::VectorXd::Zero(mass_.cols());
+  for (std::size_t m = 0; m < local.size(); ++m) g_all(local[m]) = g(m);
+  Eigen::VectorXd reduced = Eigen::VectorXd::Zero(mass_basis_t_.rows());
   for (std::size_t m = 0; m < local.size(); ++m) {
     const int i = local[m];
     integral += lumped_(i) * g(m);
-    res.reduced += g(m) * mass_basis_t_.col(i);
-    // g^T M g over the local block (M symmetric: column i holds row i)
-    for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) {
-      const auto pos = std::lower_bound(local.begin(), local.end(), static_cast<int>(it.row()));
-      if (pos != local.end() && *pos == it.row()) norm2 += g(m) * it.value() * g(pos - local.begin());
-    }
+    reduced.noalias() += g(m) * mass_basis_t_.col(i);
+    double row = 0.0;  // (M g)_i over the local block (M symmetric: column i holds row i)
+    for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) row += it.value() * g_all(it.row());
+    norm2 += g(m) * row;
   }
+  res.reduced = std::move(reduced);
   const double scale = dose / integral;
   res.reduced *= scale;
   res.norm_squared = norm2 * scale * scale;

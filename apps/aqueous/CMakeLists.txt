@@ -13,6 +13,7 @@ add_executable(aqueous
   cmd_bench.cpp
   cmd_bench_flow.cpp
   cmd_bench_transport.cpp
+  cmd_bench_rom.cpp
   cmd_mesh_study.cpp
   eye_cache.cpp
   pipeline_transport.cpp

@@ -21,6 +21,7 @@
 namespace aqueous::app {
 Command add_bench_flow_command(CLI::App& bench);  // cmd_bench_flow.cpp
 Command add_bench_transport_command(CLI::App& bench);  // cmd_bench_transport.cpp
+Command add_bench_rom_command(CLI::App& bench);  // cmd_bench_rom.cpp
 
 Command add_bench_command(CLI::App& root) {
   auto* bench = root.add_subcommand("bench", "benchmarks: wall time and peak memory on named presets");
@@ -38,12 +39,14 @@ Command add_bench_command(CLI::App& root) {
   mesh->footer("Example: aqueous bench mesh --presets tiny,coarse,normal,fine --out out/bench");
   const Command flow = add_bench_flow_command(*bench);
   const Command transport = add_bench_transport_command(*bench);
+  const Command rom = add_bench_rom_command(*bench);
 
   Command c;
   c.app = bench;
-  c.run = [opts, flow, transport]() {
+  c.run = [opts, flow, transport, rom]() {
     if (flow.app->parsed()) return flow.run();
     if (transport.app->parsed()) return transport.run();
+    if (rom.app->parsed()) return rom.run();
     const auto& [presets, config, out_dir] = *opts;
     io::ensure_output_dir(out_dir);
     nlohmann::json rows = nlohmann::json::array();

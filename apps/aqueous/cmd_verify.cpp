@@ -53,7 +53,8 @@ Command add_verify_command(CLI::App& root) {
             io::ensure_output_dir(opts->out_dir);
             io::CsvWriter csv(std::filesystem::path(opts->out_dir) / "verify.csv",
                               {"route", "sample", "timescale_s", "location", "rank", "true_rel_l2", "estimate_rel_l2",
-                               "effectivity", "max_abs_retention_error", "max_abs_cv_error", "full_order_s", "rom_ms",
+                               "effectivity", "max_abs_retention_error", "retention_error_estimate", "max_abs_cv_error",
+                               "cv_error_estimate", "full_order_s", "rom_ms",
                                "rom_ms_without_estimate", "speed_up"});
             std::mt19937_64 rng(*seed);
             std::vector<rom::OutputFunctional> cv_functionals(fo.outputs.begin() + 1, fo.outputs.end());  // q1..q4
@@ -108,6 +109,13 @@ Command add_verify_command(CLI::App& root) {
                 q_timed.estimate = false;
                 const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // outputs only, no estimate
                 const rom::TrueError te = rom::true_error(m, res, full.states, model.mass, rq.query.dose, cv_functionals);
+                // output estimates: max over the output times (NaN entries: no bound there)
+                auto max_finite = [](const std::vector<double>& v) {
+                  double x = 0.0;
+                  for (double e : v) x = std::isfinite(e) ? std::max(x, e) : x;
+                  return x;
+                };
+                const double retention_estimate = max_finite(res.retention_error), cv_estimate = max_finite(res.cv_error);
                 const double eff = te.relative_field_error > 0 ? res.relative_field_error / te.relative_field_error : 0.0;
                 const double rom_ms = timing_only.solve_s * 1e3;
                 const double speed = full_s / std::max(timing_only.solve_s, 1e-9);
@@ -122,13 +130,14 @@ Command add_verify_command(CLI::App& root) {
                 max_rom_ms_outputs = std::max(max_rom_ms_outputs, rom_ms_outputs);
                 csv.add_row({io::CsvCell(route_name), double(k), rq.query.timescale_s, io::CsvCell(rq.location_text),
                              double(m.rank()), te.relative_field_error, res.relative_field_error, eff,
-                             te.max_retention_error, te.max_cv_error, full_s, rom_ms, rom_ms_outputs, speed});
+                             te.max_retention_error, retention_estimate, te.max_cv_error, cv_estimate, full_s, rom_ms,
+                             rom_ms_outputs, speed});
                 char msg[240];
                 std::snprintf(msg, sizeof msg,
-                              "verify %s %d/%d (T %.3g s, L %s): rel L2 %.2e, estimate %.2e (eff %.2f), retention %.2e, CV %.2e, %.1f s vs %.3f ms",
+                              "verify %s %d/%d (T %.3g s, L %s): rel L2 %.2e, estimate %.2e (eff %.2f), retention %.2e (est %.1e), CV %.2e (est %.1e), %.1f s vs %.3f ms",
                               route_name.c_str(), k + 1, *samples, rq.query.timescale_s, rq.location_text.c_str(),
-                              te.relative_field_error, res.relative_field_error, eff, te.max_retention_error, te.max_cv_error,
-                              full_s, rom_ms);
+                              te.relative_field_error, res.relative_field_error, eff, te.max_retention_error, retention_estimate,
+                              te.max_cv_error, cv_estimate, full_s, rom_ms);
                 log(msg);
               }
               summary["routes"][route_name] = {
