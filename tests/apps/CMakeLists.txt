@@ -144,15 +144,18 @@ add_test(NAME app.verify.tiny
 add_test(NAME app.explore.tiny
          COMMAND ${AQ} explore --rom ${ROM} --preset tiny --set transport.n_times=41 --route implant
                  --grid "timescale_s=1e6:1e8:6:log,location=-30:30:5" --out ${SMOKE}/rom-explore)
+add_test(NAME app.bench.rom.help COMMAND ${AQ} bench rom --help)
+add_test(NAME app.bench.rom.tiny
+         COMMAND ${AQ} bench rom --rom ${ROM} --preset tiny --set transport.n_times=41 --queries 5 --out ${SMOKE}/rom-bench)
 add_test(NAME app.rom.numbers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_rom.py ${SMOKE})
 set_tests_properties(app.train.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} RESOURCE_LOCK eye_cache)
 set_tests_properties(app.train.restart.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} DEPENDS app.train.tiny)
 set_tests_properties(app.verify.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} DEPENDS app.train.tiny)
-foreach(t app.query.info app.query.implant.tiny app.explore.tiny)
+foreach(t app.query.info app.query.implant.tiny app.explore.tiny app.bench.rom.tiny)
   set_tests_properties(${t} PROPERTIES DEPENDS app.train.tiny)
 endforeach()
 set_tests_properties(app.rom.numbers PROPERTIES
-                     DEPENDS "app.train.restart.tiny;app.query.implant.tiny;app.verify.tiny;app.explore.tiny")
+                     DEPENDS "app.train.restart.tiny;app.query.implant.tiny;app.verify.tiny;app.explore.tiny;app.bench.rom.tiny")
 
 file(WRITE ${SMOKE}/not-a-rom.h5 "this is not an HDF5 file\n")
 add_test(NAME app.bad.corrupt_rom COMMAND ${EXPECT} 2 "not-a-rom.h5" "${SMOKE}/bad-rom1/*" --

@@ -8,7 +8,8 @@ Usage: check_rom.py SMOKE_DIR
   in_source = exp(-t/timescale) to 1e-12 (the reservoir is analytic online);
 - verify: finite true errors and estimates, relative L2 field error below 0.2 on this tiny training set;
 - explore: one row per grid point, finite outputs, the CV smallest for the implant at 0 deg, on the
-  upright flow's symmetry plane y = 0 (which is also a quadrant plane), at every timescale.
+  upright flow's symmetry plane y = 0 (which is also a quadrant plane), at every timescale;
+- bench rom: one row per route in the file, positive times ordered median <= p95 <= max.
 """
 import csv
 import json
@@ -53,6 +54,11 @@ check("explore rows", len(e) == 30, len(e))
 check("explore finite", np.all(np.isfinite(e["cv_time_mean"])) and np.all(np.isfinite(e["estimate_rel_l2"])), "")
 cv = e["cv_time_mean"].reshape(5, 6)  # location rows (-30..30), timescale columns
 check("explore CV smallest at 0 deg (the flow's symmetry plane)", np.all(np.argmin(cv, axis=0) == 2), cv[:, 0])
+
+b = json.load(open(d + "/rom-bench/bench_rom.json"))
+check("bench rom routes", sorted(r["route"] for r in b["rows"]) == ["implant", "lens"], [r["route"] for r in b["rows"]])
+check("bench rom times ordered",
+      all(0 < r["median_ms"] <= r["p95_ms"] <= r["max_ms"] and r["first_query_ms"] > 0 for r in b["rows"]), b["rows"])
 
 if errors:
     print("FAILED:", ", ".join(errors))
