@@ -13,6 +13,7 @@ add_library(aqueous_rom STATIC
   sources.cpp
   error_estimator.cpp
   output_adjoint.cpp
+  injection_enrichment.cpp
   route_model.cpp
   rom_file.cpp
 )

@@ -137,6 +137,11 @@ void write_route(io::Hdf5Writer& out, const RouteModel& m) {
     write_dense(out, dg + "/coefficients", d.coefficients);
     write_dense(out, dg + "/truncation", d.truncation);
   }
+  if (!m.enrichment.empty()) {  // injection_enrichment.hpp
+    out.create_group(g + "/enrichment");
+    write_sparse(out, g + "/enrichment/effective_mass", m.enrichment.effective_mass);
+    write_sparse(out, g + "/enrichment/stiffness", m.enrichment.stiffness);
+  }
 }
 
 RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
@@ -248,6 +253,12 @@ RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
     d.truncation = read_dense(in, dg + "/truncation", n_out, d.n_times());
     if (n_out == 0 || d.n_times() < 2) throw_file_error(in, dg, "empty output adjoint");
   }
+  if (in.exists(g + "/enrichment")) {
+    m.enrichment.effective_mass = read_sparse(in, g + "/enrichment/effective_mass");
+    m.enrichment.stiffness = read_sparse(in, g + "/enrichment/stiffness");
+    if (m.enrichment.effective_mass.rows() != n || m.enrichment.stiffness.rows() != n)
+      throw_file_error(in, g + "/enrichment", "matrices of the wrong size");
+  }
   return m;
 }
 
@@ -323,6 +334,7 @@ nlohmann::json rom_info(const ReducedModel& model) {
                       {"inner_product_length_m", m.estimator.inner_product_length_m},
                       {"calibration", m.estimator.calibration},
                       {"source_interpolation_relative", m.estimator.source_interpolation_relative}};
+    r["field_enrichment"] = !m.enrichment.empty();
     if (!m.dual.empty())
       r["output_adjoint"] = {{"outputs", m.dual.names}, {"rank", m.dual.rank()}, {"n_times", m.dual.n_times()},
                              {"t_end_s", m.dual.times_s.back()}, {"svd_tolerance", m.dual.svd_tolerance},
@@ -377,6 +389,8 @@ ReducedModel read_rom_file(const std::filesystem::path& path, const std::string&
     }
     for (const std::string& name : split(in.attribute_string("/", "routes"), ','))
       model.routes.push_back(read_route(in, route_from_string(name, file + ": routes"), n));
+    for (RouteModel& m : model.routes)  // once here, so that every evaluator shares the derived data
+      if (!m.enrichment.empty()) m.enrichment.prepare(m.basis, model.mass);
     return model;
   } catch (const InputError& e) {
     const std::string what = e.what();

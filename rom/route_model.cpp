@@ -287,6 +287,8 @@ struct RouteEvaluator::FlowCache {
   Eigen::VectorXd cleared_mass_p, created_mass_p;  ///< M_r^T p (acts on a0)
   ResidualForm residual;
   bool has_residual = false;
+  Eigen::MatrixXd Mr, Ar;        ///< reduced M_eff, A at this flow (injection enrichment)
+  GramContraction gram;          ///< (injection enrichment, with the residual)
   double gamma = 0.0;
   bool reference = true;
 };
@@ -296,6 +298,14 @@ RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, co
   if (model.route == Route::injection) {
     if (!mesh || !mass) throw InputError("injection reduced model: needs the mesh and mass matrix of the ROM file");
     injection_ = std::make_unique<InjectionProjector>(*mesh, *mass, model.basis, model.injection_radius_m);
+    if (!model.enrichment.empty()) {
+      enrichment_ = &model.enrichment;
+      if (!model.enrichment.prepared) {
+        own_enrichment_ = std::make_unique<InjectionEnrichment>(model.enrichment);
+        own_enrichment_->prepare(model.basis, *mass);
+        enrichment_ = own_enrichment_.get();
+      }
+    }
   }
   // the per-flow part at the trained flow now, so that the first query costs what every later one does
   if (model.rank() > 0 && model.reference.velocity_coefficients.size() > 0) flow(Query{});
@@ -317,6 +327,7 @@ const RouteEvaluator::FlowCache& RouteEvaluator::flow(const Query& q) {
   const Eigen::MatrixXd Mr = m.reduced.effective_mass();
   const Eigen::MatrixXd Ar = m.reduced.system_matrix(a, D, form);
   c->propagator = std::make_unique<LtiPropagator>(Mr, Ar);
+  if (enrichment_) c->Mr = Mr, c->Ar = Ar;
   const Eigen::MatrixXd& T = c->propagator->coordinate_map();
   c->functionals.resize(1 + static_cast<Eigen::Index>(m.outputs.size()), m.rank());
   c->functionals.row(0) = (T.transpose() * m.reduced.fluid).transpose();
@@ -343,6 +354,7 @@ const RouteEvaluator::FlowCache& RouteEvaluator::flow(const Query& q) {
     c->residual = ResidualForm(e, affine_coefficients(a, D, form), c->propagator->rate_matrix(), Mr_inv,
                                m.source_reduced, T);
     c->has_residual = true;
+    if (enrichment_) c->gram = contract_gram(e, affine_coefficients(a, D, form));
     c->gamma = e.stability_s;
     if (!c->reference && e.reduced_stability_s > 0.0) {
       // scale the full-order constant by the reduced one's change (heuristic, docs/rom.md)
@@ -473,6 +485,14 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       }
     }
   }
+  // injection at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
+  EnrichedSolution enr;
+  if (m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
+    enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, ic.norm_squared, t,
+                                   q.estimate && fc.has_residual ? &fc.gram : nullptr);
+    res.enriched = true;
+    res.initial_error = 0.0;  // c0 is in the enriched space
+  }
   res.cv.resize(N);
   for (Eigen::Index n = 0; n < N; ++n) {
     std::vector<double> means;
@@ -484,9 +504,17 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   if ((q.estimate && fc.has_residual) || q.keep_states) {
-    A = fc.propagator->coordinate_map() * zeta;
+    A = res.enriched ? enr.phi_coefficients : Eigen::MatrixXd(fc.propagator->coordinate_map() * zeta);
     double norm2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * A.col(n).squaredNorm();
+    for (Eigen::Index n = 0; n < N; ++n) {
+      // ||Phi b + g c0||_M^2 = |b|^2 + 2 g b.a0 + g^2 c0^T M c0 (Phi M-orthonormal)
+      double cn = A.col(n).squaredNorm();
+      if (res.enriched) {
+        const double g = enr.c0_coefficients(n);
+        cn += 2.0 * g * A.col(n).dot(a0) + g * g * ic.norm_squared;
+      }
+      norm2 += w[n] * std::max(0.0, cn);
+    }
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) {
@@ -494,10 +522,11 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     const EstimatorData& e = m.estimator;
     Eigen::VectorXd km = Eigen::VectorXd::Zero(N);
     for (Eigen::Index n = 0; n < N; ++n) km(n) = releases.empty() ? 0.0 : rate * q.dose * std::exp(-rate * t[n]);
-    Eigen::VectorXd rho = fc.residual.norms(zeta, km, weights);
+    Eigen::VectorXd rho = res.enriched ? enr.residual_bound : fc.residual.norms(zeta, km, weights);
     res.residual_norm.assign(rho.data(), rho.data() + N);
     if (m.route == Route::implant) rho += source_interpolation_error(e, m.source_angles_deg, q.location_deg) * km;
-    const double cal = e.calibration;
+    // the calibration was fitted to the plain estimator: the enriched one stays uncalibrated
+    const double cal = res.enriched ? 1.0 : e.calibration;
     const Eigen::VectorXd delta = cal * propagate_error(t, rho, fc.gamma, res.initial_error);
     res.stability_s = fc.gamma;
     res.field_error.assign(delta.data(), delta.data() + N);
@@ -554,16 +583,32 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       }
     }
   }
-  if (q.keep_states) res.states = A;
-  res.modal = fc.propagator->modal();
-  res.eigenvector_condition = fc.propagator->eigenvector_condition();
+  if (q.keep_states) {
+    res.states = A;
+    if (res.enriched) {
+      res.enrichment_dofs = ic.dofs;
+      res.enrichment_values = ic.values;
+    }
+  }
+  if (res.enriched) res.enrichment_coefficients = enr.c0_coefficients;
+  res.modal = res.enriched ? enr.modal : fc.propagator->modal();
+  res.eigenvector_condition = res.enriched ? enr.eigenvector_condition : fc.propagator->eigenvector_condition();
   res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return res;
 }
 
 Eigen::MatrixXd RouteEvaluator::reconstruct(const QueryResult& result) const {
   if (result.states.cols() == 0) throw InputError("reconstruct: the query did not keep its states (keep_states)");
-  return model_->basis * result.states;
+  return reconstruct_field(*model_, result);
+}
+
+Eigen::MatrixXd reconstruct_field(const RouteModel& model, const QueryResult& result) {
+  Eigen::MatrixXd c = model.basis * result.states;
+  if (result.enriched)
+    for (std::size_t m = 0; m < result.enrichment_dofs.size(); ++m)
+      c.row(result.enrichment_dofs[m]) +=
+          result.enrichment_values(static_cast<Eigen::Index>(m)) * result.enrichment_coefficients.transpose();
+  return c;
 }
 
 TrueError true_error(const RouteModel& model, const QueryResult& result, const Eigen::MatrixXd& full,
@@ -573,7 +618,7 @@ TrueError true_error(const RouteModel& model, const QueryResult& result, const E
     throw InputError("true_error: full-order states must match the query times, and the query must keep its states");
   TrueError te;
   const std::vector<double> w = trapezoid_weights(result.times_s);
-  const Eigen::MatrixXd E = full - model.basis * result.states;
+  const Eigen::MatrixXd E = full - reconstruct_field(model, result);
   const Eigen::MatrixXd ME = mass * E, MC = mass * full;
   const Eigen::VectorXd Mone = mass * Eigen::VectorXd::Ones(mass.rows());
   double e2 = 0.0, c2 = 0.0;

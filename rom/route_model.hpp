@@ -25,6 +25,7 @@
 // Error estimates: error_estimator.hpp (field, L2 over the output times, and per output).
 #include "rom/error_estimator.hpp"
 #include "rom/full_order.hpp"
+#include "rom/injection_enrichment.hpp"
 #include "rom/lti_solver.hpp"
 #include "rom/output_adjoint.hpp"
 #include "rom/pod.hpp"
@@ -83,6 +84,7 @@ struct RouteModel {
   Eigen::MatrixXd source_reduced;         ///< Phi^T s_g (r x N_s): implant grid, lens (1), injection (0)
   EstimatorData estimator;
   OutputAdjoint dual;                     ///< injection: adjoint outputs (empty: outputs from the POD model)
+  InjectionEnrichment enrichment;         ///< injection: M_eff, A_ref for the per-query c0 enrichment (empty: none)
   TrainedRange trained;
   std::vector<std::string> snapshot_files;
 
@@ -199,6 +201,11 @@ struct QueryResult {
   std::vector<double> cv_error;             ///< linearised bound from the quadrant errors
   // states
   Eigen::MatrixXd states;                   ///< a(t_n) (r x N) if keep_states
+  // injection with enrichment (injection_enrichment.hpp): c(t_n) = Phi states + c0 enrichment_coefficients(n)
+  bool enriched = false;
+  std::vector<int> enrichment_dofs;         ///< support of c0 (if keep_states)
+  Eigen::VectorXd enrichment_values;        ///< c0 there
+  Eigen::VectorXd enrichment_coefficients;  ///< (N)
   std::vector<std::string> warnings;        ///< outside the trained range, flow not the reference, ...
   double solve_s = 0.0;                     ///< wall time of evaluate()
   bool adjoint_outputs = false;             ///< fluid, outputs and CV from the output adjoint (output_adjoint.hpp)
@@ -229,8 +236,13 @@ private:
   const FlowCache& flow(const Query& query);
   const RouteModel* model_;
   std::unique_ptr<InjectionProjector> injection_;
+  std::unique_ptr<InjectionEnrichment> own_enrichment_;  ///< prepared copy if the model's is not prepared
+  const InjectionEnrichment* enrichment_ = nullptr;
   std::unique_ptr<FlowCache> cache_;
 };
+
+/// c(t_n) (n x N) of a result computed with keep_states: Phi a(t_n), plus c0 g(t_n) if enriched.
+Eigen::MatrixXd reconstruct_field(const RouteModel& model, const QueryResult& result);
 
 /// True errors of a reduced result against full-order states at the same times
 /// (verification; the full-order states on the model's mesh).

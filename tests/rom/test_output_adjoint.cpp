@@ -153,6 +153,61 @@ TEST(RomOutputAdjoint, TruncationBoundHoldsAtACoarseSvdTolerance) {
   EXPECT_GT(tight, 0);  // the bound is not vacuous: the truncation error is visible
 }
 
+/// Basis from the full-order trajectories of injections at other points (plus the constant).
+TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
+  const BoxInjection s;
+  const int n = s.ops.n_dofs();
+  std::vector<Eigen::Vector3d> train = {Eigen::Vector3d(0.25, 0.3, 0.4), Eigen::Vector3d(0.7, 0.6, 0.6),
+                                        Eigen::Vector3d(0.4, 0.75, 0.3)};
+  Eigen::MatrixXd snaps(n, 1 + static_cast<Eigen::Index>(train.size() * (s.times.size() - 1)));
+  snaps.col(0).setOnes();
+  Eigen::Index col = 1;
+  for (const Eigen::Vector3d& x : train) {
+    const Eigen::MatrixXd f = s.full_order(x);
+    for (Eigen::Index k = 1; k < f.cols(); ++k) snaps.col(col++) = f.col(k);  // t > 0 only: c0 is not in the basis
+  }
+  rom::m_orthonormalise(snaps, s.ops.mass, 1e-6);
+  rom::BuildOptions build;
+  build.reference = s.flow;
+  build.outputs = s.outputs;
+  rom::RouteSources src;
+  src.injection_radius_m = kRadius;
+  rom::RouteModel plain = rom::build_route_model(rom::Route::injection, snaps, s.ops, src, build);
+  rom::RouteModel enriched = plain;
+  enriched.enrichment.effective_mass = s.ops.effective_mass();
+  enriched.enrichment.stiffness = s.ops.system_matrix(s.flow.velocity_coefficients, s.flow.diffusivity_m2_s, s.flow.form);
+  rom::RouteEvaluator ev_plain(plain, &s.mesh, &s.ops.mass), ev_enriched(enriched, &s.mesh, &s.ops.mass);
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.5, 0.45, 0.5), Eigen::Vector3d(0.3, 0.6, 0.65)}) {
+    rom::Query q;
+    q.dose = kDose;
+    q.times_s = s.times;
+    q.location_m = x0;
+    q.keep_states = true;
+    const rom::QueryResult a = ev_plain.evaluate(q), b = ev_enriched.evaluate(q);
+    ASSERT_FALSE(a.enriched);
+    ASSERT_TRUE(b.enriched);
+    const Eigen::MatrixXd full = s.full_order(x0);
+    const rom::TrueError ta = rom::true_error(plain, a, full, s.ops.mass, kDose);
+    const rom::TrueError tb = rom::true_error(enriched, b, full, s.ops.mass, kDose);
+    double worst = 0.0;  // max_n true / estimated error at each time
+    for (std::size_t k = 0; k < s.times.size(); ++k)
+      if (tb.field_error[k] > 1e-8 * tb.field_l2_norm) worst = std::max(worst, tb.field_error[k] / b.field_error[k]);
+    std::printf("injection at (%.2f, %.2f, %.2f), rank %d: relative L2 error plain %.3f (estimate %.2f), enriched %.4f "
+                "(estimate %.3f, effectivity %.2f; max_n true/estimate %.2f), %.3f ms\n",
+                x0.x(), x0.y(), x0.z(), plain.rank(), ta.relative_field_error, a.relative_field_error,
+                tb.relative_field_error, b.relative_field_error, b.relative_field_error / tb.relative_field_error, worst,
+                b.solve_s * 1e3);
+    EXPECT_LT(tb.relative_field_error, 0.7 * ta.relative_field_error);  // measured 0.47x and 0.65x
+    EXPECT_LE(tb.field_error[0], 1e-10 * std::sqrt(full.col(0).dot(s.ops.mass * full.col(0))));  // c0 exact
+    EXPECT_GE(b.relative_field_error, tb.relative_field_error);  // the estimate is above the true error
+    EXPECT_LE(worst, 1.0);                                       // at every output time
+    // the enriched field's mass equals the adjoint's (exact) fluid mass to the field error
+    const Eigen::MatrixXd c = ev_enriched.reconstruct(b);
+    const Eigen::VectorXd one_m = s.ops.mass * Eigen::VectorXd::Ones(n);
+    EXPECT_NEAR(one_m.dot(c.col(0)), kDose, 1e-10 * kDose);
+  }
+}
+
 TEST(RomOutputAdjoint, RefusesBadInput) {
   const BoxInjection s;
   std::vector<rom::OutputFunctional> f = s.functionals();
