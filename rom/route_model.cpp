@@ -487,7 +487,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   }
   // injection at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
   EnrichedSolution enr;
-  if (m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
+  if (q.enrich_field && m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
     enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, ic.norm_squared, t,
                                    q.estimate && fc.has_residual ? &fc.gram : nullptr);
     res.enriched = true;

@@ -168,6 +168,10 @@ struct Query {
   std::vector<double> times_s;                   ///< output times (>= 0, increasing)
   bool estimate = true;                          ///< compute the error estimate
   bool keep_states = false;                      ///< keep a(t_n) for reconstruct()
+  /// injection: solve the field in span(Phi, c0) (injection_enrichment.hpp) if the model has the data.
+  /// Off by default: on the coarse eye it cuts the field error ~4x (median) but costs ~2 ms and its
+  /// estimate is 300-4000x pessimistic (docs/rom.md); the outputs do not change (adjoint).
+  bool enrich_field = false;
 };
 
 struct OutputSeries {

@@ -40,6 +40,9 @@ Command add_query_command(CLI::App& root) {
   cmd->add_option("--location", request->location,
                   "implant angle [deg] (0 = inferior, + nasal) or injection point X,Y,Z [mm]");
   cmd->add_flag("--no-estimate", *no_estimate, "skip the a posteriori error estimate");
+  auto enrich = std::make_shared<bool>(false);
+  cmd->add_flag("--enrich-field", *enrich,
+                "injection: field in span(basis, c0) (~4x smaller field error, ~2 ms, pessimistic estimate; docs/rom.md)");
   cmd->add_flag("--fields", *fields, "with --out: also write the reconstructed c = Phi a(t) as DIR/rom_fields.h5 + .xdmf");
   cmd->footer(
       "The same --route, --timescale-s, --location and scenario options (--config, --set: dose, output times\n"
@@ -62,6 +65,7 @@ Command add_query_command(CLI::App& root) {
             ResolvedQuery rq = resolve_query(sc, m, r);
             check_hard_range(m, rq.query);
             rq.query.estimate = !*no_estimate;
+            rq.query.enrich_field = *enrich;
             if (*fields && opts->out_dir.empty()) throw InputError("--fields needs --out");
             rq.query.keep_states = *fields;
             rom::RouteEvaluator ev = model.evaluator(route);

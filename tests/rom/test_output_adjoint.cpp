@@ -183,7 +183,11 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
     q.times_s = s.times;
     q.location_m = x0;
     q.keep_states = true;
+    q.enrich_field = true;
     const rom::QueryResult a = ev_plain.evaluate(q), b = ev_enriched.evaluate(q);
+    rom::Query off = q;
+    off.enrich_field = false;
+    EXPECT_FALSE(ev_enriched.evaluate(off).enriched);
     ASSERT_FALSE(a.enriched);
     ASSERT_TRUE(b.enriched);
     const Eigen::MatrixXd full = s.full_order(x0);
