@@ -67,7 +67,6 @@ Command add_bench_rom_command(CLI::App& bench) {
                               {"route", "rank", "queries", "construct_ms", "first_query_ms", "median_ms", "p95_ms", "max_ms",
                                "median_ms_without_estimate", "max_ms_without_estimate", "refused_draws"});
             std::mt19937_64 rng(*seed);
-            std::uniform_real_distribution<double> u(0.0, 1.0);
             nlohmann::json rows = nlohmann::json::array();
             std::printf("%-10s %5s %12s %12s %10s %8s %8s %12s\n", "route", "rank", "construct_ms", "first_ms", "median_ms",
                         "p95_ms", "max_ms", "median_no_est");
@@ -77,26 +76,11 @@ Command add_bench_rom_command(CLI::App& bench) {
               Stopwatch construct_clock;
               rom::RouteEvaluator ev = model.evaluator(route);
               const double construct_ms = construct_clock.seconds() * 1e3;
-              const auto& t = m.trained;
               int refused = 0;
               // a query at random trained parameters (injection: redrawn until inside the chamber)
               auto draw = [&]() {
                 for (int tries = 0; tries < 1000; ++tries) {
-                  TransportRequest r;
-                  r.route = route_name;
-                  if (route != rom::Route::injection)
-                    r.timescale_s = t.timescale_min_s * std::pow(t.timescale_max_s / t.timescale_min_s, u(rng));
-                  char b[96];
-                  if (route == rom::Route::implant) {
-                    std::snprintf(b, sizeof b, "%.4f", t.location_min_deg + (t.location_max_deg - t.location_min_deg) * u(rng));
-                    r.location = b;
-                  }
-                  if (route == rom::Route::injection) {
-                    Eigen::Vector3d x;
-                    for (int d = 0; d < 3; ++d) x(d) = t.location_min_m(d) + (t.location_max_m(d) - t.location_min_m(d)) * u(rng);
-                    std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f", x.x() * 1e3, x.y() * 1e3, x.z() * 1e3);
-                    r.location = b;
-                  }
+                  const TransportRequest r = random_trained_request(route_name, m, rng);
                   ResolvedQuery rq = resolve_query(sc, m, r);
                   if (route != rom::Route::injection) return rq.query;
                   try {

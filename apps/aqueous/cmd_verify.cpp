@@ -67,36 +67,22 @@ Command add_verify_command(CLI::App& root) {
               const rom::Route route = rom::route_from_string(route_name, "--routes");
               const rom::RouteModel& m = model.route(route);
               rom::RouteEvaluator ev = model.evaluator(route);
-              std::uniform_real_distribution<double> u(0.0, 1.0);
               double max_rel = 0, max_ret = 0, max_cv = 0, eff_min = 1e300, eff_max = 0, min_speed = 1e300, max_rom_ms = 0;
               double max_rom_ms_outputs = 0;
               int n_under = 0;
               for (int k = 0; k < *samples; ++k) {
                 TransportRequest r;
-                r.route = route_name;
+                // redrawn until the injection point is in the anterior chamber (of the full-order mesh)
+                for (int tries = 0;; ++tries) {
+                  if (tries > 10000) throw InputError("verify: no sample point found in the anterior chamber");
+                  r = random_trained_request(route_name, m, rng);
+                  if (route != rom::Route::injection) break;
+                  const Eigen::Vector3d x = scenario::parse_point_mm(r.location, "--location");
+                  const auto loc = locator.locate(x, 1e-9);
+                  if (loc && fo.eye.mesh().cell_region[loc->cell] == ac) break;
+                }
                 r.write_snapshots = false;
                 r.keep_states = true;
-                const auto& t = m.trained;
-                if (route != rom::Route::injection)
-                  r.timescale_s = t.timescale_min_s * std::pow(t.timescale_max_s / t.timescale_min_s, u(rng));
-                if (route == rom::Route::implant) {
-                  char b[32];
-                  std::snprintf(b, sizeof b, "%.4f", t.location_min_deg + (t.location_max_deg - t.location_min_deg) * u(rng));
-                  r.location = b;
-                }
-                if (route == rom::Route::injection) {
-                  for (int tries = 0;; ++tries) {
-                    if (tries > 10000) throw InputError("verify: no sample point found in the anterior chamber");
-                    Eigen::Vector3d x;
-                    for (int d = 0; d < 3; ++d) x(d) = t.location_min_m(d) + (t.location_max_m(d) - t.location_min_m(d)) * u(rng);
-                    const auto loc = locator.locate(x, 1e-9);
-                    if (!loc || fo.eye.mesh().cell_region[loc->cell] != ac) continue;
-                    char b[96];
-                    std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f", x.x() * 1e3, x.y() * 1e3, x.z() * 1e3);
-                    r.location = b;
-                    break;
-                  }
-                }
                 Stopwatch full_clock;
                 const TransportStep full = run_transport_step(
                     sc, fo.eye, r, (std::filesystem::path(opts->out_dir) / "runs" / (route_name + "-" + std::to_string(k))).string(),

@@ -102,6 +102,27 @@ mesh::Mesh mesh_from_rom(const rom::MeshData& data) {
   return m;
 }
 
+TransportRequest random_trained_request(const std::string& route_name, const rom::RouteModel& m, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const rom::TrainedRange& t = m.trained;
+  TransportRequest r;
+  r.route = route_name;
+  char b[96];
+  if (m.route != rom::Route::injection)
+    r.timescale_s = t.timescale_min_s * std::pow(t.timescale_max_s / t.timescale_min_s, u(rng));
+  if (m.route == rom::Route::implant) {
+    std::snprintf(b, sizeof b, "%.4f", t.location_min_deg + (t.location_max_deg - t.location_min_deg) * u(rng));
+    r.location = b;
+  }
+  if (m.route == rom::Route::injection) {
+    Eigen::Vector3d x;
+    for (int d = 0; d < 3; ++d) x(d) = t.location_min_m(d) + (t.location_max_m(d) - t.location_min_m(d)) * u(rng);
+    std::snprintf(b, sizeof b, "%.4f,%.4f,%.4f", x.x() * 1e3, x.y() * 1e3, x.z() * 1e3);
+    r.location = b;
+  }
+  return r;
+}
+
 std::array<double, 2> parse_range(const std::string& text, const std::string& key) {
   const auto colon = text.find(':');
   try {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,12 @@ std::vector<std::array<double, 12>> rom_metrics(const scenario::Scenario& sc, co
 
 /// The mesh stored in a ROM file as a mesh::Mesh (cells and regions; no faces), for field output.
 mesh::Mesh mesh_from_rom(const rom::MeshData& data);
+
+/// A request at random trained parameters of a route model (verify, bench rom): timescale
+/// log-uniform, implant angle uniform, injection point uniform in the box of the training
+/// points (the caller rejects points outside the anterior chamber).
+TransportRequest random_trained_request(const std::string& route_name, const rom::RouteModel& model,
+                                        std::mt19937_64& rng);
 
 /// "lo:hi" -> {lo, hi}. @throws InputError naming key.
 std::array<double, 2> parse_range(const std::string& text, const std::string& key);
