@@ -4,6 +4,9 @@
 #include "common/error.hpp"
 #include "rom/lti_solver.hpp"
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 
 namespace aqueous::rom {
@@ -15,6 +18,7 @@ void InjectionEnrichment::prepare(const Eigen::MatrixXd& basis, const SparseMatr
     throw InputError("injection enrichment: matrices do not match the basis (" + std::to_string(n) + " dofs)");
   effective_mass_t = SparseMatrix(effective_mass.transpose());
   stiffness_t = SparseMatrix(stiffness.transpose());
+  this->mass = mass;
   lumped_mass = mass * Eigen::VectorXd::Ones(n);
   basis_t = basis.transpose();
   prepared = true;
@@ -41,9 +45,9 @@ GramContraction contract_gram(const EstimatorData& e, const Eigen::VectorXd& the
 
 namespace {
 
-/// y = X c0 for c0 on its local support, with the touched rows listed (dense y, n).
-void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Eigen::VectorXd& values,
-                   Eigen::VectorXd& y, std::vector<int>& rows, std::vector<char>& touched) {
+/// Y.col(j) += X v_j for the local vectors v_j (rows `dofs` of V), touched rows appended to `rows`.
+void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Eigen::MatrixXd& V, Eigen::MatrixXd& Y,
+                   std::vector<int>& rows, std::vector<char>& touched) {
   for (std::size_t m = 0; m < dofs.size(); ++m)
     for (SparseMatrix::InnerIterator it(X, dofs[m]); it; ++it) {
       const auto i = static_cast<std::size_t>(it.row());
@@ -51,7 +55,7 @@ void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Ei
         touched[i] = 1;
         rows.push_back(static_cast<int>(i));
       }
-      y(it.row()) += it.value() * values(static_cast<Eigen::Index>(m));
+      Y.row(it.row()).noalias() += it.value() * V.row(static_cast<Eigen::Index>(m));
     }
 }
 
@@ -59,70 +63,112 @@ void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Ei
 
 EnrichedSolution solve_enriched_injection(const InjectionEnrichment& d, const Eigen::MatrixXd& Mr,
                                           const Eigen::MatrixXd& Ar, const std::vector<int>& dofs,
-                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0,
-                                          double norm_squared, const std::vector<double>& times_s,
-                                          const GramContraction* gram) {
+                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0, int n_vectors,
+                                          const std::vector<double>& times_s, const GramContraction* gram) {
   if (!d.prepared) throw InputError("injection enrichment: prepare() was not called");
-  const Eigen::Index r = Mr.rows(), n = d.effective_mass.rows();
+  if (n_vectors < 1) throw InputError("injection enrichment: needs at least one vector");
+  const Eigen::Index r = Mr.rows(), n = d.effective_mass.rows(), k = n_vectors;
   const Eigen::Index N = static_cast<Eigen::Index>(times_s.size());
-  const double beta = std::sqrt(std::max(0.0, norm_squared - a0.squaredNorm()));
-  if (!(beta > 1e-10 * std::sqrt(norm_squared)))
-    throw InputError("injection enrichment: c0 already lies in the basis (use the plain reduced model)");
 
-  // local products M_eff c0, M_eff^T c0, A c0, A^T c0 and their supports
-  Eigen::VectorXd hM = Eigen::VectorXd::Zero(n), hMt = Eigen::VectorXd::Zero(n), hA = Eigen::VectorXd::Zero(n),
-                  hAt = Eigen::VectorXd::Zero(n);
+  // E = [c0, K c0, ...] as dense n x k columns with their common support S
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, k);
+  std::vector<char> in_support(static_cast<std::size_t>(n), 0);
+  std::vector<int> S;
+  for (std::size_t m = 0; m < dofs.size(); ++m) {
+    E(dofs[m], 0) = values(static_cast<Eigen::Index>(m));
+    in_support[static_cast<std::size_t>(dofs[m])] = 1;
+    S.push_back(dofs[m]);
+  }
+  const double scale0 = std::sqrt((E.col(0).array().square() * d.lumped_mass.array()).sum());
+  for (Eigen::Index j = 1; j < k; ++j) {
+    Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n, 1);
+    std::vector<int> grown;
+    const Eigen::MatrixXd prev = E.col(j - 1);
+    Eigen::MatrixXd prev_local(static_cast<Eigen::Index>(S.size()), 1);
+    for (std::size_t m = 0; m < S.size(); ++m) prev_local(static_cast<Eigen::Index>(m), 0) = prev(S[m]);
+    local_product(d.stiffness, S, prev_local, w, grown, in_support);  // new rows join S
+    S.insert(S.end(), grown.begin(), grown.end());
+    for (int i : S) E(i, j) = w(i, 0) / d.lumped_mass(i);
+    const double sj = std::sqrt((E.col(j).array().square() * d.lumped_mass.array()).sum());
+    if (sj > 0.0) E.col(j) *= scale0 / sj;  // same lumped norm as c0 (conditioning)
+  }
+  std::sort(S.begin(), S.end());
+  const Eigen::Index ns = static_cast<Eigen::Index>(S.size());
+  Eigen::MatrixXd El(ns, k);  // E on S
+  for (Eigen::Index m = 0; m < ns; ++m) El.row(m) = E.row(S[static_cast<std::size_t>(m)]);
+
+  // local products M_eff E, M_eff^T E, A E, A^T E, M E
+  std::vector<Eigen::MatrixXd> h(5, Eigen::MatrixXd::Zero(n, k));
   std::vector<int> rows;
   std::vector<char> touched(static_cast<std::size_t>(n), 0);
-  local_product(d.effective_mass, dofs, values, hM, rows, touched);
-  local_product(d.effective_mass_t, dofs, values, hMt, rows, touched);
-  local_product(d.stiffness, dofs, values, hA, rows, touched);
-  local_product(d.stiffness_t, dofs, values, hAt, rows, touched);
-  Eigen::VectorXd pM = Eigen::VectorXd::Zero(r), qM = pM, pA = pM, qA = pM;  // Phi^T h
-  double H11 = 0.0, H12 = 0.0, H22 = 0.0;                                       // [hM, hA]^T M_L^-1 [hM, hA]
+  const SparseMatrix* ops[5] = {&d.effective_mass, &d.effective_mass_t, &d.stiffness, &d.stiffness_t, &d.mass};
+  for (int o = 0; o < 5; ++o) local_product(*ops[o], S, El, h[o], rows, touched);
+  std::vector<Eigen::MatrixXd> ph(5, Eigen::MatrixXd::Zero(r, k));  // Phi^T h
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2 * k, 2 * k);          // [hM, hA]^T M_L^-1 [hM, hA]
+  Eigen::RowVectorXd x(2 * k);
   for (int i : rows) {
     const auto phi_i = d.basis_t.col(i);
-    pM.noalias() += hM(i) * phi_i;
-    qM.noalias() += hMt(i) * phi_i;
-    pA.noalias() += hA(i) * phi_i;
-    qA.noalias() += hAt(i) * phi_i;
-    const double l = d.lumped_mass(i);
-    H11 += hM(i) * hM(i) / l;
-    H12 += hM(i) * hA(i) / l;
-    H22 += hA(i) * hA(i) / l;
+    for (int o = 0; o < 5; ++o) ph[o].noalias() += phi_i * h[o].row(i);
+    x << h[0].row(i), h[2].row(i);
+    H.noalias() += x.transpose() * x / d.lumped_mass(i);
   }
-  double sM = 0.0, sA = 0.0;  // c0^T M_eff c0, c0^T A c0
-  for (std::size_t m = 0; m < dofs.size(); ++m) {
-    sM += values(static_cast<Eigen::Index>(m)) * hM(dofs[m]);
-    sA += values(static_cast<Eigen::Index>(m)) * hA(dofs[m]);
+  Eigen::MatrixXd EM(k, k), EA(k, k), EMM(k, k);  // E^T M_eff E, E^T A E, E^T M E
+  EM.setZero(), EA.setZero(), EMM.setZero();
+  for (Eigen::Index m = 0; m < ns; ++m) {
+    const int i = S[static_cast<std::size_t>(m)];
+    EM.noalias() += El.row(m).transpose() * h[0].row(i);
+    EA.noalias() += El.row(m).transpose() * h[2].row(i);
+    EMM.noalias() += El.row(m).transpose() * h[4].row(i);
   }
-  // Galerkin matrices in the raw basis [Phi, c0], then in Psi = [Phi, c0] T
-  Eigen::MatrixXd Mraw(r + 1, r + 1), Araw(r + 1, r + 1);
-  Mraw.topLeftCorner(r, r) = Mr;
-  Mraw.topRightCorner(r, 1) = pM;
-  Mraw.bottomLeftCorner(1, r) = qM.transpose();
-  Mraw(r, r) = sM;
-  Araw.topLeftCorner(r, r) = Ar;
-  Araw.topRightCorner(r, 1) = pA;
-  Araw.bottomLeftCorner(1, r) = qA.transpose();
-  Araw(r, r) = sA;
-  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(r + 1, r + 1);
-  T.topRightCorner(r, 1) = -a0 / beta;
-  T(r, r) = 1.0 / beta;
+  // M-orthonormal complement of E against Phi: E_perp = E - Phi C, Psi_E = E_perp W
+  const Eigen::MatrixXd& C = ph[4];
+  const Eigen::MatrixXd GE = EMM - C.transpose() * C;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (GE + GE.transpose()));
+  const double lmax = eig.eigenvalues().maxCoeff();
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index j = 0; j < k; ++j)
+    if (eig.eigenvalues()(j) > 1e-10 * lmax && eig.eigenvalues()(j) > 0.0) keep.push_back(j);
+  if (keep.empty() || !(lmax > 1e-20 * EMM(0, 0)))
+    throw InputError("injection enrichment: c0 already lies in the basis (use the plain reduced model)");
+  const Eigen::Index kk = static_cast<Eigen::Index>(keep.size());
+  Eigen::MatrixXd W(k, kk), Winv(kk, k);
+  for (Eigen::Index j = 0; j < kk; ++j) {
+    const double l = eig.eigenvalues()(keep[static_cast<std::size_t>(j)]);
+    W.col(j) = eig.eigenvectors().col(keep[static_cast<std::size_t>(j)]) / std::sqrt(l);
+    Winv.row(j) = eig.eigenvectors().col(keep[static_cast<std::size_t>(j)]).transpose() * std::sqrt(l);
+  }
+  // Galerkin matrices in the raw basis [Phi, E], then in Psi = [Phi, E] T
+  Eigen::MatrixXd Mraw(r + k, r + k), Araw(r + k, r + k);
+  Mraw << Mr, ph[0], ph[1].transpose(), EM;
+  Araw << Ar, ph[2], ph[3].transpose(), EA;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(r + k, r + kk);
+  T.topLeftCorner(r, r).setIdentity();
+  T.topRightCorner(r, kk) = -C * W;
+  T.bottomRightCorner(k, kk) = W;
   const LtiPropagator prop(T.transpose() * Mraw * T, T.transpose() * Araw * T);
-  Eigen::VectorXd y0(r + 1);
-  y0 << a0, beta;
+  // c0 = Phi C e_1 + E_perp e_1 = Psi [C e_1; W^+ e_1]
+  Eigen::VectorXd y0(r + kk);
+  y0 << C.col(0), Winv.col(0);
   const Eigen::MatrixXd zeta = prop.coordinates(y0, {}, times_s);
   const Eigen::MatrixXd Vmap = T * prop.coordinate_map();  // raw coefficients z = Vmap zeta
   const Eigen::MatrixXd z = Vmap * zeta;
 
   EnrichedSolution out;
   out.phi_coefficients = z.topRows(r);
-  out.c0_coefficients = z.row(r).transpose();
+  out.coefficients = z.bottomRows(k);
+  out.dofs = S;
+  out.vectors = El;
+  out.kept = static_cast<int>(kk);
   out.modal = prop.modal();
   out.eigenvector_condition = prop.eigenvector_condition();
+  out.norm_squared.resize(N);
+  for (Eigen::Index t = 0; t < N; ++t) {  // |b|^2 + 2 b^T C g + g^T (E^T M E) g  (Phi M-orthonormal)
+    const auto b = z.col(t).head(r);
+    const auto g = z.col(t).tail(k);
+    out.norm_squared(t) = std::max(0.0, b.squaredNorm() + 2.0 * b.dot(C * g) + g.dot(EMM * g));
+  }
   if (!gram) return out;
-  // residual r = M_eff [Phi, c0] U - A [Phi, c0] V with V = z, U = T B y (y' = -B y)
+  // residual r = M_eff [Phi, E] U - A [Phi, E] V with V = z, U = T B y (y' = -B y)
   const Eigen::MatrixXd Umap = T * prop.rate_matrix() * prop.coordinate_map();
   const Eigen::MatrixXd Vp = Vmap.topRows(r), Up = Umap.topRows(r);
   // Phi part: ||R_M U_p - R_A V_p||^2_{X'} = zeta^T P zeta
@@ -131,12 +177,15 @@ EnrichedSolution solve_enriched_injection(const InjectionEnrichment& d, const Ei
   P -= cross + cross.transpose();
   P = 0.5 * (P + P.transpose()).eval();
   const Eigen::MatrixXd PZ = P * zeta;
-  const Eigen::RowVectorXd u = Umap.row(r) * zeta, v = Vmap.row(r) * zeta;
+  Eigen::MatrixXd UV(2 * k, N);  // [U_E; -V_E]
+  UV.topRows(k) = Umap.bottomRows(k) * zeta;
+  UV.bottomRows(k) = -(Vmap.bottomRows(k) * zeta);
+  const Eigen::MatrixXd HUV = H * UV;
   out.residual_bound.resize(N);
-  for (Eigen::Index k = 0; k < N; ++k) {
-    const double phi_part = std::sqrt(std::max(0.0, zeta.col(k).dot(PZ.col(k))));
-    const double c0_part = std::max(0.0, u(k) * u(k) * H11 - 2.0 * u(k) * v(k) * H12 + v(k) * v(k) * H22);
-    out.residual_bound(k) = phi_part + std::sqrt(5.0 * c0_part);
+  for (Eigen::Index t = 0; t < N; ++t) {
+    const double phi_part = std::sqrt(std::max(0.0, zeta.col(t).dot(PZ.col(t))));
+    const double local_part = std::max(0.0, UV.col(t).dot(HUV.col(t)));
+    out.residual_bound(t) = phi_part + std::sqrt(5.0 * local_part);
   }
   return out;
 }

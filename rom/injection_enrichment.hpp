@@ -43,6 +43,7 @@ struct InjectionEnrichment {
   void prepare(const Eigen::MatrixXd& basis, const SparseMatrix& mass);
 
   SparseMatrix effective_mass_t, stiffness_t;
+  SparseMatrix mass;            ///< M (orthogonalisation)
   Eigen::VectorXd lumped_mass;  ///< row sums of M
   Eigen::MatrixXd basis_t;      ///< Phi^T (r x n)
   bool prepared = false;
@@ -57,22 +58,28 @@ struct GramContraction {
 GramContraction contract_gram(const EstimatorData& data, const Eigen::VectorXd& theta);
 
 struct EnrichedSolution {
-  Eigen::MatrixXd phi_coefficients;  ///< b(t_n) (r x N): c = Phi b + c0 g(t_n)
-  Eigen::VectorXd c0_coefficients;   ///< g(t_n) (N)
+  Eigen::MatrixXd phi_coefficients;  ///< b(t_n) (r x N): c = Phi b + E g
+  std::vector<int> dofs;             ///< support of the enrichment vectors (increasing)
+  Eigen::MatrixXd vectors;           ///< E on dofs (|dofs| x k): c0, then the local Krylov vectors
+  Eigen::MatrixXd coefficients;      ///< g(t_n) (k x N)
+  Eigen::VectorXd norm_squared;      ///< ||c(t_n)||_M^2 of the reduced field
   Eigen::VectorXd residual_bound;    ///< upper bound of ||r(t_n)||_{X'} (empty without estimate)
+  int kept = 0;                      ///< enrichment directions kept after orthogonalisation
   bool modal = true;
   double eigenvector_condition = 0.0;
 };
 
 /// The enriched injection solution at the output times (file comment).
+/// E = [c0, K c0, ..., K^{k-1} c0], K = M_L^-1 A (local: one more ring of vertices per power),
+/// M-orthogonalised against Phi and among themselves (directions below 1e-10 of the largest dropped).
 /// @param[in] Mr, Ar   reduced M_eff and A at the reference flow (r x r)
 /// @param[in] dofs, values  c0 on its local support (InjectionProjector)
-/// @param[in] a0, norm_squared  Phi^T M c0 and c0^T M c0
+/// @param[in] a0  Phi^T M c0
+/// @param[in] n_vectors  k >= 1
 /// @param[in] gram  contract_gram at the reference flow (null: no estimate)
 EnrichedSolution solve_enriched_injection(const InjectionEnrichment& data, const Eigen::MatrixXd& Mr,
                                           const Eigen::MatrixXd& Ar, const std::vector<int>& dofs,
-                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0,
-                                          double norm_squared, const std::vector<double>& times_s,
-                                          const GramContraction* gram);
+                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0, int n_vectors,
+                                          const std::vector<double>& times_s, const GramContraction* gram);
 
 }  // namespace aqueous::rom

@@ -488,7 +488,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   // injection at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
   EnrichedSolution enr;
   if (q.enrich_field && m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
-    enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, ic.norm_squared, t,
+    enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, q.enrichment_vectors, t,
                                    q.estimate && fc.has_residual ? &fc.gram : nullptr);
     res.enriched = true;
     res.initial_error = 0.0;  // c0 is in the enriched space
@@ -506,15 +506,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   if ((q.estimate && fc.has_residual) || q.keep_states) {
     A = res.enriched ? enr.phi_coefficients : Eigen::MatrixXd(fc.propagator->coordinate_map() * zeta);
     double norm2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) {
-      // ||Phi b + g c0||_M^2 = |b|^2 + 2 g b.a0 + g^2 c0^T M c0 (Phi M-orthonormal)
-      double cn = A.col(n).squaredNorm();
-      if (res.enriched) {
-        const double g = enr.c0_coefficients(n);
-        cn += 2.0 * g * A.col(n).dot(a0) + g * g * ic.norm_squared;
-      }
-      norm2 += w[n] * std::max(0.0, cn);
-    }
+    for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * (res.enriched ? enr.norm_squared(n) : A.col(n).squaredNorm());
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) {
@@ -586,11 +578,11 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   if (q.keep_states) {
     res.states = A;
     if (res.enriched) {
-      res.enrichment_dofs = ic.dofs;
-      res.enrichment_values = ic.values;
+      res.enrichment_dofs = enr.dofs;
+      res.enrichment_values = enr.vectors;
     }
   }
-  if (res.enriched) res.enrichment_coefficients = enr.c0_coefficients;
+  if (res.enriched) res.enrichment_coefficients = enr.coefficients;
   res.modal = res.enriched ? enr.modal : fc.propagator->modal();
   res.eigenvector_condition = res.enriched ? enr.eigenvector_condition : fc.propagator->eigenvector_condition();
   res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -606,8 +598,8 @@ Eigen::MatrixXd reconstruct_field(const RouteModel& model, const QueryResult& re
   Eigen::MatrixXd c = model.basis * result.states;
   if (result.enriched)
     for (std::size_t m = 0; m < result.enrichment_dofs.size(); ++m)
-      c.row(result.enrichment_dofs[m]) +=
-          result.enrichment_values(static_cast<Eigen::Index>(m)) * result.enrichment_coefficients.transpose();
+      c.row(result.enrichment_dofs[m]).noalias() +=
+          result.enrichment_values.row(static_cast<Eigen::Index>(m)) * result.enrichment_coefficients;
   return c;
 }
 

@@ -172,6 +172,7 @@ struct Query {
   /// Off by default: on the coarse eye it cuts the field error ~4x (median) but costs ~2 ms and its
   /// estimate is 300-4000x pessimistic (docs/rom.md); the outputs do not change (adjoint).
   bool enrich_field = false;
+  int enrichment_vectors = 1;                    ///< c0 and the next local Krylov vectors (injection_enrichment.hpp)
 };
 
 struct OutputSeries {
@@ -205,11 +206,11 @@ struct QueryResult {
   std::vector<double> cv_error;             ///< linearised bound from the quadrant errors
   // states
   Eigen::MatrixXd states;                   ///< a(t_n) (r x N) if keep_states
-  // injection with enrichment (injection_enrichment.hpp): c(t_n) = Phi states + c0 enrichment_coefficients(n)
+  // injection with enrichment (injection_enrichment.hpp): c(t_n) = Phi states + E enrichment_coefficients.col(n)
   bool enriched = false;
-  std::vector<int> enrichment_dofs;         ///< support of c0 (if keep_states)
-  Eigen::VectorXd enrichment_values;        ///< c0 there
-  Eigen::VectorXd enrichment_coefficients;  ///< (N)
+  std::vector<int> enrichment_dofs;         ///< support of the enrichment vectors E (if keep_states)
+  Eigen::MatrixXd enrichment_values;        ///< E there (|dofs| x k)
+  Eigen::MatrixXd enrichment_coefficients;  ///< (k x N)
   std::vector<std::string> warnings;        ///< outside the trained range, flow not the reference, ...
   double solve_s = 0.0;                     ///< wall time of evaluate()
   bool adjoint_outputs = false;             ///< fluid, outputs and CV from the output adjoint (output_adjoint.hpp)

@@ -43,6 +43,10 @@ Command add_query_command(CLI::App& root) {
   auto enrich = std::make_shared<bool>(false);
   cmd->add_flag("--enrich-field", *enrich,
                 "injection: field in span(basis, c0) (~4x smaller field error, ~2 ms, pessimistic estimate; docs/rom.md)");
+  auto enrich_k = std::make_shared<int>(1);
+  cmd->add_option("--enrichment-vectors", *enrich_k, "with --enrich-field: c0 and the next local Krylov vectors")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
   cmd->add_flag("--fields", *fields, "with --out: also write the reconstructed c = Phi a(t) as DIR/rom_fields.h5 + .xdmf");
   cmd->footer(
       "The same --route, --timescale-s, --location and scenario options (--config, --set: dose, output times\n"
@@ -66,6 +70,7 @@ Command add_query_command(CLI::App& root) {
             check_hard_range(m, rq.query);
             rq.query.estimate = !*no_estimate;
             rq.query.enrich_field = *enrich;
+            rq.query.enrichment_vectors = *enrich_k;
             if (*fields && opts->out_dir.empty()) throw InputError("--fields needs --out");
             rq.query.keep_states = *fields;
             rom::RouteEvaluator ev = model.evaluator(route);

@@ -177,8 +177,10 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
   enriched.enrichment.effective_mass = s.ops.effective_mass();
   enriched.enrichment.stiffness = s.ops.system_matrix(s.flow.velocity_coefficients, s.flow.diffusivity_m2_s, s.flow.form);
   rom::RouteEvaluator ev_plain(plain, &s.mesh, &s.ops.mass), ev_enriched(enriched, &s.mesh, &s.ops.mass);
-  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.5, 0.45, 0.5), Eigen::Vector3d(0.3, 0.6, 0.65)}) {
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.5, 0.45, 0.5), Eigen::Vector3d(0.3, 0.6, 0.65)})
+   for (int k : {1, 3}) {
     rom::Query q;
+    q.enrichment_vectors = k;
     q.dose = kDose;
     q.times_s = s.times;
     q.location_m = x0;
@@ -196,9 +198,9 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
     double worst = 0.0;  // max_n true / estimated error at each time
     for (std::size_t k = 0; k < s.times.size(); ++k)
       if (tb.field_error[k] > 1e-8 * tb.field_l2_norm) worst = std::max(worst, tb.field_error[k] / b.field_error[k]);
-    std::printf("injection at (%.2f, %.2f, %.2f), rank %d: relative L2 error plain %.3f (estimate %.2f), enriched %.4f "
+    std::printf("injection at (%.2f, %.2f, %.2f), k = %d, rank %d: relative L2 error plain %.3f (estimate %.2f), enriched %.4f "
                 "(estimate %.3f, effectivity %.2f; max_n true/estimate %.2f), %.3f ms\n",
-                x0.x(), x0.y(), x0.z(), plain.rank(), ta.relative_field_error, a.relative_field_error,
+                x0.x(), x0.y(), x0.z(), k, plain.rank(), ta.relative_field_error, a.relative_field_error,
                 tb.relative_field_error, b.relative_field_error, b.relative_field_error / tb.relative_field_error, worst,
                 b.solve_s * 1e3);
     EXPECT_LT(tb.relative_field_error, 0.7 * ta.relative_field_error);  // measured 0.47x and 0.65x
