@@ -1,6 +1,8 @@
 // Offline-online residual estimator (see error_estimator.hpp). Spectra stays here.
 #include "rom/error_estimator.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include "common/error.hpp"
 #include "la/sparse_solver.hpp"
 #include "rom/sources.hpp"
@@ -176,7 +178,17 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
   for (Eigen::Index q = 0; q < Q; ++q)
     if (theta(q) != 0.0) P.noalias() -= theta(q) * GE1.middleRows(Ns + q * r, r);
   P = 0.5 * (P + P.transpose()).eval();
-  P_ = map.transpose() * P * map;
+  // zeta^T P zeta = |L^T zeta|^2 with P = L L^T over the eigenvalues above round-off (P is
+  // PSD up to round-off; its numerical rank is below r): fewer flops per output time
+  const Eigen::MatrixXd Pz = map.transpose() * P * map;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (Pz + Pz.transpose()));
+  const double lmax = std::max(eig.eigenvalues().maxCoeff(), 0.0);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index j = 0; j < eig.eigenvalues().size(); ++j)
+    if (eig.eigenvalues()(j) > 1e-15 * lmax) keep.push_back(j);
+  L_.resize(Pz.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j)
+    L_.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(keep[j]) * std::sqrt(eig.eigenvalues()(keep[j]));
   if (Ns > 0) {
     const Eigen::MatrixXd Beta = Mr_inv * source_reduced;  // r x Ns
     F_ = (GE1.topRows(Ns) - Beta.transpose() * GE1.middleRows(m0, r)) * map;
@@ -189,7 +201,7 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
 Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& km,
                                     const Eigen::VectorXd& l) const {
   const Eigen::Index N = zeta.cols();
-  const Eigen::MatrixXd PZ = P_ * zeta;
+  const Eigen::MatrixXd LZ = L_.transpose() * zeta;
   Eigen::VectorXd out(N);
   double sigma = 0.0;
   Eigen::VectorXd f;
@@ -198,7 +210,7 @@ Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::Ve
     f = F_.transpose() * l;
   }
   for (Eigen::Index n = 0; n < N; ++n) {
-    double s = zeta.col(n).dot(PZ.col(n));
+    double s = LZ.col(n).squaredNorm();
     if (f.size() > 0) s += km(n) * (km(n) * sigma + 2.0 * f.dot(zeta.col(n)));
     out(n) = std::sqrt(std::max(0.0, s));
   }

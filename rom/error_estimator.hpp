@@ -109,7 +109,7 @@ public:
   Eigen::VectorXd norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& release_rate, const Eigen::VectorXd& weights) const;
 
 private:
-  Eigen::MatrixXd P_;  ///< E1^T G E1 in zeta coordinates
+  Eigen::MatrixXd L_;  ///< E1^T G E1 in zeta coordinates = L L^T (numerical rank)
   Eigen::MatrixXd F_;  ///< N_s x r
   Eigen::MatrixXd S_;  ///< N_s x N_s
 };
