@@ -53,6 +53,15 @@ struct BoxInjection {
     for (const auto& o : outputs) f.push_back(o);
     return f;
   }
+  /// the injection route model on a given basis (outputs q1..q4)
+  rom::RouteModel model(const Eigen::MatrixXd& basis) const {
+    rom::BuildOptions build;
+    build.reference = flow;
+    build.outputs = outputs;
+    rom::RouteSources src;
+    src.injection_radius_m = kRadius;
+    return rom::build_route_model(rom::Route::injection, basis, ops, src, build);
+  }
   /// full-order states of an injection at x0 (tight tolerances)
   Eigen::MatrixXd full_order(const Eigen::Vector3d& x0) const {
     physics::TransportProblem problem;
@@ -78,12 +87,7 @@ TEST(RomOutputAdjoint, InjectionOutputsEqualTheFullOrderWithAPoorFieldBasis) {
   Eigen::MatrixXd Phi(s.ops.n_dofs(), 6);
   for (Eigen::Index i = 0; i < Phi.size(); ++i) Phi.data()[i] = g(gen);
   rom::m_orthonormalise(Phi, s.ops.mass);
-  rom::BuildOptions build;
-  build.reference = s.flow;
-  build.outputs = s.outputs;
-  rom::RouteSources src;
-  src.injection_radius_m = kRadius;
-  rom::RouteModel model = rom::build_route_model(rom::Route::injection, Phi, s.ops, src, build);
+  rom::RouteModel model = s.model(Phi);
   rom::AdjointOptions ao;
   ao.relative_tolerance = 1e-10;
   ao.svd_tolerance = 1e-14;
@@ -167,12 +171,7 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
     for (Eigen::Index k = 1; k < f.cols(); ++k) snaps.col(col++) = f.col(k);  // t > 0 only: c0 is not in the basis
   }
   rom::m_orthonormalise(snaps, s.ops.mass, 1e-6);
-  rom::BuildOptions build;
-  build.reference = s.flow;
-  build.outputs = s.outputs;
-  rom::RouteSources src;
-  src.injection_radius_m = kRadius;
-  rom::RouteModel plain = rom::build_route_model(rom::Route::injection, snaps, s.ops, src, build);
+  const rom::RouteModel plain = s.model(snaps);
   rom::RouteModel enriched = plain;
   enriched.enrichment.effective_mass = s.ops.effective_mass();
   enriched.enrichment.stiffness = s.ops.system_matrix(s.flow.velocity_coefficients, s.flow.diffusivity_m2_s, s.flow.form);
