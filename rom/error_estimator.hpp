@@ -71,6 +71,7 @@ struct EstimatorData {
   double outflow_dual_norm = 0.0;              ///< ||q(a_ref)||_{M^-1}
   Eigen::VectorXd output_dual_norms;           ///< ||w_j||_{M^-1} per output functional
   double calibration = 1.0;                    ///< calibrated estimate = calibration * estimate
+  double enriched_calibration = 1.0;           ///< the same for the enriched injection field (injection_enrichment.hpp)
   double inner_product_length_m = 0.0;         ///< l of the residual's norm X = M + l^2 K (0: X = M)
 };
 

@@ -117,6 +117,7 @@ void write_route(io::Hdf5Writer& out, const RouteModel& m) {
   out.set_attribute(eg, "fluid_dual_norm", e.fluid_dual_norm);
   out.set_attribute(eg, "outflow_dual_norm", e.outflow_dual_norm);
   out.set_attribute(eg, "calibration", e.calibration);
+  out.set_attribute(eg, "enriched_calibration", e.enriched_calibration);
   out.set_attribute(eg, "inner_product_length_m", e.inner_product_length_m);
   if (!m.dual.empty()) {
     const OutputAdjoint& d = m.dual;
@@ -232,6 +233,7 @@ RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
   e.fluid_dual_norm = in.attribute_double(eg, "fluid_dual_norm");
   e.outflow_dual_norm = in.attribute_double(eg, "outflow_dual_norm");
   e.calibration = in.attribute_double(eg, "calibration");
+  if (in.has_attribute(eg, "enriched_calibration")) e.enriched_calibration = in.attribute_double(eg, "enriched_calibration");
   e.inner_product_length_m = in.attribute_double(eg, "inner_product_length_m");
   const std::string dg = g + "/adjoint";
   if (in.exists(dg)) {
@@ -333,6 +335,7 @@ nlohmann::json rom_info(const ReducedModel& model) {
     r["estimator"] = {{"stability_s", m.estimator.stability_s},
                       {"inner_product_length_m", m.estimator.inner_product_length_m},
                       {"calibration", m.estimator.calibration},
+                      {"enriched_calibration", m.estimator.enriched_calibration},
                       {"source_interpolation_relative", m.estimator.source_interpolation_relative}};
     r["field_enrichment"] = !m.enrichment.empty();
     if (!m.dual.empty())

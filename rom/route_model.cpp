@@ -182,6 +182,19 @@ Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrd
     q.keep_states = true;
     const QueryResult res = ev.evaluate(q);
     const TrueError te = true_error(m, res, run.concentration, store.mass(), run.dose);
+    if (route == Route::injection) {  // the enriched field's estimator, on the same left-out run
+      RouteModel me = m;
+      me.enrichment.effective_mass = ops.effective_mass();
+      me.enrichment.stiffness = ops.system_matrix(m.reference.velocity_coefficients, m.reference.diffusivity_m2_s, m.reference.form);
+      RouteEvaluator eve(me, mesh, &store.mass());
+      q.enrich_field = true;
+      const QueryResult re = eve.evaluate(q);
+      const TrueError tre = true_error(me, re, run.concentration, store.mass(), run.dose);
+      cal.enriched_true_errors.push_back(tre.relative_field_error);
+      cal.enriched_estimates.push_back(re.relative_field_error);
+      cal.enriched_effectivities.push_back(tre.relative_field_error > 0.0 ? re.relative_field_error / tre.relative_field_error
+                                                                          : std::numeric_limits<double>::infinity());
+    }
     cal.runs.push_back(runs[k]);
     cal.true_errors.push_back(te.relative_field_error);
     cal.estimates.push_back(res.relative_field_error);
@@ -190,6 +203,10 @@ Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrd
   }
   const double min_eff = *std::min_element(cal.effectivities.begin(), cal.effectivities.end());
   cal.factor = std::isfinite(min_eff) && min_eff > 0.0 ? target / min_eff : 1.0;
+  if (!cal.enriched_effectivities.empty()) {
+    const double e = *std::min_element(cal.enriched_effectivities.begin(), cal.enriched_effectivities.end());
+    cal.enriched_factor = std::isfinite(e) && e > 0.0 ? target / e : 1.0;
+  }
   return cal;
 }
 
@@ -517,8 +534,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     Eigen::VectorXd rho = res.enriched ? enr.residual_bound : fc.residual.norms(zeta, km, weights);
     res.residual_norm.assign(rho.data(), rho.data() + N);
     if (m.route == Route::implant) rho += source_interpolation_error(e, m.source_angles_deg, q.location_deg) * km;
-    // the calibration was fitted to the plain estimator: the enriched one stays uncalibrated
-    const double cal = res.enriched ? 1.0 : e.calibration;
+    // each estimator has its own leave-one-out calibration (route_model.hpp leave_one_out)
+    const double cal = res.enriched ? e.enriched_calibration : e.calibration;
     const Eigen::VectorXd delta = cal * propagate_error(t, rho, fc.gamma, res.initial_error);
     res.stability_s = fc.gamma;
     res.field_error.assign(delta.data(), delta.data() + N);

@@ -150,6 +150,10 @@ struct Calibration {
   std::vector<double> estimates;           ///< uncalibrated relative estimates
   std::vector<double> effectivities;       ///< estimate / true
   double factor = 1.0;
+  /// injection: the same for the field enriched by c0 (Query::enrich_field), which has its own
+  /// estimator (injection_enrichment.hpp); empty for the other routes
+  std::vector<double> enriched_true_errors, enriched_estimates, enriched_effectivities;
+  double enriched_factor = 1.0;
 };
 /// @throws InputError if the route has fewer than 2 runs
 Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrderOperators& ops,

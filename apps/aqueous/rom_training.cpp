@@ -155,8 +155,12 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       log("train " + route_name + ": leave-one-out calibration of the estimator");
       const rom::Calibration cal = rom::leave_one_out(store, route, fo.ops, sources, topt, s.calibration_target);
       rm.estimator.calibration = cal.factor;
+      rm.estimator.enriched_calibration = cal.enriched_factor;
       cal_json = {{"factor", cal.factor}, {"true_errors", cal.true_errors}, {"estimates", cal.estimates},
                   {"effectivities", cal.effectivities}};
+      if (!cal.enriched_effectivities.empty())
+        cal_json["enriched"] = {{"factor", cal.enriched_factor}, {"true_errors", cal.enriched_true_errors},
+                                {"estimates", cal.enriched_estimates}, {"effectivities", cal.enriched_effectivities}};
     }
     // injection: outputs for any point from the adjoint of each output (rom/output_adjoint.hpp)
     nlohmann::json adjoint_json;
