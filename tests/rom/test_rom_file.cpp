@@ -66,6 +66,10 @@ TEST(RomFile, RoundTripAndBadFiles) {
     const Eigen::VectorXd fluid = ops.mass * Eigen::VectorXd::Ones(ops.n_dofs());
     model.route(rom::Route::injection).dual =
         rom::compute_output_adjoint(ops, build.reference, {{"fluid", fluid, fluid.sum()}, half}, {0.0, 0.1, 0.5, 1.0});
+    rom::RouteModel& inj = model.route(rom::Route::injection);  // field enrichment (injection_enrichment.hpp)
+    inj.enrichment.effective_mass = ops.effective_mass();
+    inj.enrichment.stiffness = ops.system_matrix(box.reference_coefficients, box.diffusivity_m2_s, rom::AdvectionForm::conservative);
+    inj.estimator.enriched_calibration = 0.25;
   }
   model.route(rom::Route::lens).trained.timescale_min_s = 0.5;
   model.route(rom::Route::lens).snapshot_files = {"a/transport.h5", "b/transport.h5"};
@@ -81,6 +85,8 @@ TEST(RomFile, RoundTripAndBadFiles) {
   EXPECT_EQ(info["routes"]["implant"]["source_grid_points"].get<int>(), 5);
   EXPECT_EQ(info["routes"]["injection"]["output_adjoint"]["rank"].get<int>(), model.route(rom::Route::injection).dual.rank());
   EXPECT_FALSE(info["routes"]["implant"].contains("output_adjoint"));
+  EXPECT_TRUE(info["routes"]["injection"]["field_enrichment"].get<bool>());
+  EXPECT_DOUBLE_EQ(back.route(rom::Route::injection).estimator.enriched_calibration, 0.25);
   for (rom::Route r : {rom::Route::injection, rom::Route::implant, rom::Route::lens}) {
     rom::RouteEvaluator a = model.evaluator(r), b = back.evaluator(r);
     rom::Query q;
@@ -88,7 +94,10 @@ TEST(RomFile, RoundTripAndBadFiles) {
     q.location_deg = 13.0;
     q.location_m = Eigen::Vector3d(0.4, 0.5, 0.5);
     q.times_s = {0.0, 0.1, 0.5, 1.0};
+    q.enrich_field = true;
     const rom::QueryResult x = a.evaluate(q), y = b.evaluate(q);
+    EXPECT_EQ(x.enriched, r == rom::Route::injection);
+    EXPECT_EQ(y.enriched, x.enriched);
     EXPECT_EQ(x.adjoint_outputs, r == rom::Route::injection);
     EXPECT_EQ(y.adjoint_outputs, x.adjoint_outputs);
     for (std::size_t n = 0; n < q.times_s.size(); ++n) {
