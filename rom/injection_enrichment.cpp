@@ -48,14 +48,18 @@ namespace {
 /// Y.col(j) += X v_j for the local vectors v_j (rows `dofs` of V), touched rows appended to `rows`.
 void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Eigen::MatrixXd& V, Eigen::MatrixXd& Y,
                    std::vector<int>& rows, std::vector<char>& touched) {
+  const Eigen::Index n = Y.rows(), k = Y.cols(), ns = V.rows();
+  double* y = Y.data();
+  const double* v = V.data();
   for (std::size_t m = 0; m < dofs.size(); ++m)
     for (SparseMatrix::InnerIterator it(X, dofs[m]); it; ++it) {
-      const auto i = static_cast<std::size_t>(it.row());
-      if (!touched[i]) {
-        touched[i] = 1;
+      const Eigen::Index i = it.row();
+      if (!touched[static_cast<std::size_t>(i)]) {
+        touched[static_cast<std::size_t>(i)] = 1;
         rows.push_back(static_cast<int>(i));
       }
-      Y.row(it.row()).noalias() += it.value() * V.row(static_cast<Eigen::Index>(m));
+      const double a = it.value();
+      for (Eigen::Index j = 0; j < k; ++j) y[i + j * n] += a * v[static_cast<Eigen::Index>(m) + j * ns];
     }
 }
 
@@ -105,20 +109,26 @@ EnrichedSolution solve_enriched_injection(const InjectionEnrichment& d, const Ei
   for (int o = 0; o < 5; ++o) local_product(*ops[o], S, El, h[o], rows, touched);
   std::vector<Eigen::MatrixXd> ph(5, Eigen::MatrixXd::Zero(r, k));  // Phi^T h
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(2 * k, 2 * k);          // [hM, hA]^T M_L^-1 [hM, hA]
-  Eigen::RowVectorXd x(2 * k);
+  std::vector<double> x(static_cast<std::size_t>(2 * k));
   for (int i : rows) {
     const auto phi_i = d.basis_t.col(i);
-    for (int o = 0; o < 5; ++o) ph[o].noalias() += phi_i * h[o].row(i);
-    x << h[0].row(i), h[2].row(i);
-    H.noalias() += x.transpose() * x / d.lumped_mass(i);
+    for (int o = 0; o < 5; ++o)
+      for (Eigen::Index j = 0; j < k; ++j) ph[o].col(j).noalias() += h[o](i, j) * phi_i;
+    for (Eigen::Index j = 0; j < k; ++j) x[j] = h[0](i, j), x[k + j] = h[2](i, j);
+    const double inv = 1.0 / d.lumped_mass(i);
+    for (Eigen::Index a = 0; a < 2 * k; ++a)
+      for (Eigen::Index b = 0; b < 2 * k; ++b) H(a, b) += x[a] * x[b] * inv;
   }
   Eigen::MatrixXd EM(k, k), EA(k, k), EMM(k, k);  // E^T M_eff E, E^T A E, E^T M E
   EM.setZero(), EA.setZero(), EMM.setZero();
   for (Eigen::Index m = 0; m < ns; ++m) {
     const int i = S[static_cast<std::size_t>(m)];
-    EM.noalias() += El.row(m).transpose() * h[0].row(i);
-    EA.noalias() += El.row(m).transpose() * h[2].row(i);
-    EMM.noalias() += El.row(m).transpose() * h[4].row(i);
+    for (Eigen::Index a = 0; a < k; ++a)
+      for (Eigen::Index b = 0; b < k; ++b) {
+        EM(a, b) += El(m, a) * h[0](i, b);
+        EA(a, b) += El(m, a) * h[2](i, b);
+        EMM(a, b) += El(m, a) * h[4](i, b);
+      }
   }
   // M-orthonormal complement of E against Phi: E_perp = E - Phi C, Psi_E = E_perp W
   const Eigen::MatrixXd& C = ph[4];
