@@ -173,8 +173,9 @@ struct Query {
   bool estimate = true;                          ///< compute the error estimate
   bool keep_states = false;                      ///< keep a(t_n) for reconstruct()
   /// injection: solve the field in span(Phi, c0) (injection_enrichment.hpp) if the model has the data.
-  /// Off by default: on the coarse eye it cuts the field error ~4x (median) but costs ~2 ms and its
-  /// estimate is 300-4000x pessimistic (docs/rom.md); the outputs do not change (adjoint).
+  /// Off by default: on the coarse eye it cuts the field error ~4x (median) but costs ~1.6 ms, and its
+  /// estimate needs its own calibration (estimator.enriched_calibration; uncalibrated 300-4000x
+  /// pessimistic, docs/rom.md); the outputs do not change (adjoint).
   bool enrich_field = false;
   int enrichment_vectors = 1;                    ///< c0 and the next local Krylov vectors (injection_enrichment.hpp)
 };

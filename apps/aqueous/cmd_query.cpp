@@ -42,7 +42,7 @@ Command add_query_command(CLI::App& root) {
   cmd->add_flag("--no-estimate", *no_estimate, "skip the a posteriori error estimate");
   auto enrich = std::make_shared<bool>(false);
   cmd->add_flag("--enrich-field", *enrich,
-                "injection: field in span(basis, c0) (~4x smaller field error, ~2 ms, pessimistic estimate; docs/rom.md)");
+                "injection: field in span(basis, c0) (~4x smaller field error, ~1.6 ms; docs/rom.md)");
   auto enrich_k = std::make_shared<int>(1);
   cmd->add_option("--enrichment-vectors", *enrich_k, "with --enrich-field: c0 and the next local Krylov vectors")
       ->capture_default_str()
