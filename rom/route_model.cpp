@@ -504,6 +504,10 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   }
   // injection at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
   EnrichedSolution enr;
+  if (q.enrich_field && m.route == Route::injection && !enrichment_)
+    res.warnings.push_back("field enrichment requested but the model has no enrichment data (retrain): plain field");
+  else if (q.enrich_field && m.route == Route::injection && !fc.reference)
+    res.warnings.push_back("field enrichment is available at the trained flow only: plain field");
   if (q.enrich_field && m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
     enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, q.enrichment_vectors, t,
                                    q.estimate && fc.has_residual ? &fc.gram : nullptr);

@@ -186,6 +186,8 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
     q.keep_states = true;
     q.enrich_field = true;
     const rom::QueryResult a = ev_plain.evaluate(q), b = ev_enriched.evaluate(q);
+    ASSERT_EQ(a.warnings.size(), 1u);  // requested on a model without the data: said, plain field
+    EXPECT_NE(a.warnings[0].find("no enrichment data"), std::string::npos);
     rom::Query off = q;
     off.enrich_field = false;
     EXPECT_FALSE(ev_enriched.evaluate(off).enriched);
