@@ -540,11 +540,14 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     if (m.route == Route::implant) rho += source_interpolation_error(e, m.source_angles_deg, q.location_deg) * km;
     // each estimator has its own leave-one-out calibration (route_model.hpp leave_one_out)
     const double cal = res.enriched ? e.enriched_calibration : e.calibration;
-    const Eigen::VectorXd delta = cal * propagate_error(t, rho, fc.gamma, res.initial_error);
+    // the calibration sharpens the field estimate only; the output bounds below use the
+    // uncalibrated Delta (a calibrated one fell below the lens CV error, docs/rom.md)
+    const Eigen::VectorXd delta = propagate_error(t, rho, fc.gamma, res.initial_error);
+    const Eigen::VectorXd field_delta = cal * delta;
     res.stability_s = fc.gamma;
-    res.field_error.assign(delta.data(), delta.data() + N);
+    res.field_error.assign(field_delta.data(), field_delta.data() + N);
     double err2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) err2 += w[n] * delta(n) * delta(n);
+    for (Eigen::Index n = 0; n < N; ++n) err2 += w[n] * field_delta(n) * field_delta(n);
     res.field_l2_error = std::sqrt(err2);
     res.relative_field_error = res.field_l2_norm > 0.0 ? res.field_l2_error / res.field_l2_norm : 0.0;
     res.retention_error.resize(N);

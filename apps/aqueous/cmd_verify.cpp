@@ -103,13 +103,14 @@ Command add_verify_command(CLI::App& root) {
                 q_timed.estimate = false;
                 const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // outputs only, no estimate
                 const rom::TrueError te = rom::true_error(m, res, full.states, model.mass, rq.query.dose, cv_functionals);
-                // output estimates: max over the output times (NaN entries: no bound there)
-                auto max_finite = [](const std::vector<double>& v) {
+                // output estimates: max over the output times (NaN: CV undefined there; inf: the bound
+                // exceeds the mean, i.e. it says nothing, and is reported so)
+                auto max_defined = [](const std::vector<double>& v) {
                   double x = 0.0;
-                  for (double e : v) x = std::isfinite(e) ? std::max(x, e) : x;
+                  for (double e : v) x = std::isnan(e) ? x : std::max(x, e);
                   return x;
                 };
-                const double retention_estimate = max_finite(res.retention_error), cv_estimate = max_finite(res.cv_error);
+                const double retention_estimate = max_defined(res.retention_error), cv_estimate = max_defined(res.cv_error);
                 const double eff = te.relative_field_error > 0 ? res.relative_field_error / te.relative_field_error : 0.0;
                 const double rom_ms = timing_only.solve_s * 1e3;
                 const double speed = full_s / std::max(timing_only.solve_s, 1e-9);
