@@ -24,6 +24,13 @@ void InjectionEnrichment::prepare(const Eigen::MatrixXd& basis, const SparseMatr
   prepared = true;
 }
 
+InjectionEnrichment make_injection_enrichment(const FullOrderOperators& ops, const ReferenceFlow& reference) {
+  InjectionEnrichment e;
+  e.effective_mass = ops.effective_mass();
+  e.stiffness = ops.system_matrix(reference.velocity_coefficients, reference.diffusivity_m2_s, reference.form);
+  return e;
+}
+
 GramContraction contract_gram(const EstimatorData& e, const Eigen::VectorXd& theta) {
   const Eigen::Index r = e.rank, Ns = e.n_sources, Q = e.n_terms;
   if (e.gram.rows() != Ns + (Q + 1) * r || theta.size() != Q)
@@ -67,7 +74,7 @@ void local_product(const SparseMatrix& X, const std::vector<int>& dofs, const Ei
 
 EnrichedSolution solve_enriched_injection(const InjectionEnrichment& d, const Eigen::MatrixXd& Mr,
                                           const Eigen::MatrixXd& Ar, const std::vector<int>& dofs,
-                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0, int n_vectors,
+                                          const Eigen::VectorXd& values, int n_vectors,
                                           const std::vector<double>& times_s, const GramContraction* gram) {
   if (!d.prepared) throw InputError("injection enrichment: prepare() was not called");
   if (n_vectors < 1) throw InputError("injection enrichment: needs at least one vector");
@@ -168,7 +175,6 @@ EnrichedSolution solve_enriched_injection(const InjectionEnrichment& d, const Ei
   out.coefficients = z.bottomRows(k);
   out.dofs = S;
   out.vectors = El;
-  out.kept = static_cast<int>(kk);
   out.modal = prop.modal();
   out.eigenvector_condition = prop.eigenvector_condition();
   out.norm_squared.resize(N);

@@ -49,6 +49,9 @@ struct InjectionEnrichment {
   bool prepared = false;
 };
 
+/// The offline data from the full-order operators at the model's reference flow.
+InjectionEnrichment make_injection_enrichment(const FullOrderOperators& ops, const ReferenceFlow& reference);
+
 /// Per-flow contraction of the estimator's Gram matrix at theta (route_model.hpp caches it):
 /// with R_A = sum_q theta_q A_q Phi and R_M = M_eff Phi,
 /// G_AA = R_A^T X^-1 R_A, G_AM = R_A^T X^-1 R_M, G_MM = R_M^T X^-1 R_M (r x r).
@@ -64,7 +67,6 @@ struct EnrichedSolution {
   Eigen::MatrixXd coefficients;      ///< g(t_n) (k x N)
   Eigen::VectorXd norm_squared;      ///< ||c(t_n)||_M^2 of the reduced field
   Eigen::VectorXd residual_bound;    ///< upper bound of ||r(t_n)||_{X'} (empty without estimate)
-  int kept = 0;                      ///< enrichment directions kept after orthogonalisation
   bool modal = true;
   double eigenvector_condition = 0.0;
 };
@@ -74,12 +76,11 @@ struct EnrichedSolution {
 /// M-orthogonalised against Phi and among themselves (directions below 1e-10 of the largest dropped).
 /// @param[in] Mr, Ar   reduced M_eff and A at the reference flow (r x r)
 /// @param[in] dofs, values  c0 on its local support (InjectionProjector)
-/// @param[in] a0  Phi^T M c0
 /// @param[in] n_vectors  k >= 1
 /// @param[in] gram  contract_gram at the reference flow (null: no estimate)
 EnrichedSolution solve_enriched_injection(const InjectionEnrichment& data, const Eigen::MatrixXd& Mr,
                                           const Eigen::MatrixXd& Ar, const std::vector<int>& dofs,
-                                          const Eigen::VectorXd& values, const Eigen::VectorXd& a0, int n_vectors,
+                                          const Eigen::VectorXd& values, int n_vectors,
                                           const std::vector<double>& times_s, const GramContraction* gram);
 
 }  // namespace aqueous::rom

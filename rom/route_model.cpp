@@ -165,10 +165,20 @@ Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrd
   Calibration cal;
   const MeshData* mesh = store.has_mesh() ? &store.mesh() : nullptr;
   const int n = max_runs > 0 ? std::min<int>(max_runs, static_cast<int>(runs.size())) : static_cast<int>(runs.size());
+  InjectionEnrichment enrichment;  // for the enriched query; assembled again only if the reference flow changes
+  ReferenceFlow enrichment_flow;
   for (int k = 0; k < n; ++k) {
     std::vector<int> others = runs;
     others.erase(others.begin() + k);
-    const RouteModel m = train_on_runs(store, others, route, ops, sources, options);
+    RouteModel m = train_on_runs(store, others, route, ops, sources, options);
+    if (route == Route::injection) {
+      const ReferenceFlow& f = m.reference;
+      if (enrichment.empty() || !same_flow(f.velocity_coefficients, f.diffusivity_m2_s, f.form, enrichment_flow)) {
+        enrichment = make_injection_enrichment(ops, f);
+        enrichment_flow = f;
+      }
+      m.enrichment = enrichment;
+    }
     const SnapshotRun& run = store.run(runs[k]);
     RouteEvaluator ev(m, mesh, &store.mass());
     Query q;
@@ -183,13 +193,9 @@ Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrd
     const QueryResult res = ev.evaluate(q);
     const TrueError te = true_error(m, res, run.concentration, store.mass(), run.dose);
     if (route == Route::injection) {  // the enriched field's estimator, on the same left-out run
-      RouteModel me = m;
-      me.enrichment.effective_mass = ops.effective_mass();
-      me.enrichment.stiffness = ops.system_matrix(m.reference.velocity_coefficients, m.reference.diffusivity_m2_s, m.reference.form);
-      RouteEvaluator eve(me, mesh, &store.mass());
       q.enrich_field = true;
-      const QueryResult re = eve.evaluate(q);
-      const TrueError tre = true_error(me, re, run.concentration, store.mass(), run.dose);
+      const QueryResult re = ev.evaluate(q);
+      const TrueError tre = true_error(m, re, run.concentration, store.mass(), run.dose);
       cal.enriched_true_errors.push_back(tre.relative_field_error);
       cal.enriched_estimates.push_back(re.relative_field_error);
       cal.enriched_effectivities.push_back(tre.relative_field_error > 0.0 ? re.relative_field_error / tre.relative_field_error
@@ -368,10 +374,10 @@ const RouteEvaluator::FlowCache& RouteEvaluator::flow(const Query& q) {
   const EstimatorData& e = m.estimator;
   if (e.gram.size() > 0) {
     const Eigen::MatrixXd Mr_inv = Mr.inverse();
-    c->residual = ResidualForm(e, affine_coefficients(a, D, form), c->propagator->rate_matrix(), Mr_inv,
-                               m.source_reduced, T);
+    const Eigen::VectorXd theta = affine_coefficients(a, D, form);
+    c->residual = ResidualForm(e, theta, c->propagator->rate_matrix(), Mr_inv, m.source_reduced, T);
     c->has_residual = true;
-    if (enrichment_) c->gram = contract_gram(e, affine_coefficients(a, D, form));
+    if (enrichment_) c->gram = contract_gram(e, theta);
     c->gamma = e.stability_s;
     if (!c->reference && e.reduced_stability_s > 0.0) {
       // scale the full-order constant by the reduced one's change (heuristic, docs/rom.md)
@@ -509,7 +515,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   else if (q.enrich_field && m.route == Route::injection && !fc.reference)
     res.warnings.push_back("field enrichment is available at the trained flow only: plain field");
   if (q.enrich_field && m.route == Route::injection && enrichment_ && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
-    enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, a0, q.enrichment_vectors, t,
+    enr = solve_enriched_injection(*enrichment_, fc.Mr, fc.Ar, ic.dofs, ic.values, q.enrichment_vectors, t,
                                    q.estimate && fc.has_residual ? &fc.gram : nullptr);
     res.enriched = true;
     res.initial_error = 0.0;  // c0 is in the enriched space

@@ -178,9 +178,7 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       adjoint_json = {{"rank", rm.dual.rank()}, {"offline_s", rm.dual.offline_s},
                       {"max_truncation", rm.dual.truncation.maxCoeff()}};
       // the field: per-query enrichment by c0 needs M_eff and A at the reference flow (injection_enrichment.hpp)
-      rm.enrichment.effective_mass = fo.ops.effective_mass();
-      rm.enrichment.stiffness =
-          fo.ops.system_matrix(rm.reference.velocity_coefficients, rm.reference.diffusivity_m2_s, rm.reference.form);
+      rm.enrichment = rom::make_injection_enrichment(fo.ops, rm.reference);
     }
     // trained ranges: the whole candidate set the estimate was checked on
     if (route == rom::Route::implant) {

@@ -173,8 +173,7 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
   rom::m_orthonormalise(snaps, s.ops.mass, 1e-6);
   const rom::RouteModel plain = s.model(snaps);
   rom::RouteModel enriched = plain;
-  enriched.enrichment.effective_mass = s.ops.effective_mass();
-  enriched.enrichment.stiffness = s.ops.system_matrix(s.flow.velocity_coefficients, s.flow.diffusivity_m2_s, s.flow.form);
+  enriched.enrichment = rom::make_injection_enrichment(s.ops, s.flow);
   rom::RouteEvaluator ev_plain(plain, &s.mesh, &s.ops.mass), ev_enriched(enriched, &s.mesh, &s.ops.mass);
   for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.5, 0.45, 0.5), Eigen::Vector3d(0.3, 0.6, 0.65)})
    for (int k : {1, 3}) {

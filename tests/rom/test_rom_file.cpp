@@ -67,8 +67,7 @@ TEST(RomFile, RoundTripAndBadFiles) {
     model.route(rom::Route::injection).dual =
         rom::compute_output_adjoint(ops, build.reference, {{"fluid", fluid, fluid.sum()}, half}, {0.0, 0.1, 0.5, 1.0});
     rom::RouteModel& inj = model.route(rom::Route::injection);  // field enrichment (injection_enrichment.hpp)
-    inj.enrichment.effective_mass = ops.effective_mass();
-    inj.enrichment.stiffness = ops.system_matrix(box.reference_coefficients, box.diffusivity_m2_s, rom::AdvectionForm::conservative);
+    inj.enrichment = rom::make_injection_enrichment(ops, build.reference);
     inj.estimator.enriched_calibration = 0.25;
   }
   model.route(rom::Route::lens).trained.timescale_min_s = 0.5;
