@@ -1,12 +1,11 @@
 // Offline-online residual estimator (see error_estimator.hpp). Spectra stays here.
 #include "rom/error_estimator.hpp"
 
-#include <Eigen/Eigenvalues>
-
 #include "common/error.hpp"
 #include "la/sparse_solver.hpp"
 #include "rom/sources.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <Spectra/MatOp/SparseCholesky.h>
