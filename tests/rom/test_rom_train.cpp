@@ -36,7 +36,10 @@ struct TrainingBox {
   rom::FullOrderOperators ops = rom::full_order_operators(*box.op);
   rom::MeshData mesh = rom::mesh_data(box.mesh);
   std::vector<rom::OutputFunctional> outputs;
-  std::filesystem::path dir = test::output_dir("train");
+  // one folder per test that builds the box: ctest runs the tests as parallel processes,
+  // and output_dir() empties the folder it returns
+  std::filesystem::path dir =
+      test::output_dir(std::string("train-") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
 
   TrainingBox() {
     // four quadrants (x, y split at 0.5) with nodal indicators: w = M chi
