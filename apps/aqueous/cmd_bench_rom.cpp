@@ -50,8 +50,7 @@ Command add_bench_rom_command(CLI::App& bench) {
   cmd->add_option("--routes", *routes, "comma-separated routes (default: all in the file)");
   cmd->add_option("--queries", *queries, "random queries per route and mode")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", *seed, "random seed of the parameters")->capture_default_str();
-  auto enrich = std::make_shared<bool>(false);
-  cmd->add_flag("--enrich-field", *enrich, "injection: time the field enriched by c0 (as aqueous query --enrich-field)");
+  const auto enrichment = add_enrichment_options(*cmd, "time");
   cmd->footer(
       "Output times and dose from the scenario (as aqueous query). Writes DIR/bench_rom.{csv,json}.\n"
       "Target (issue 5): one query (retention + CV at 200 times, with its estimate) <= 1 ms.\n"
@@ -84,7 +83,7 @@ Command add_bench_rom_command(CLI::App& bench) {
                 for (int tries = 0; tries < 1000; ++tries) {
                   const TransportRequest r = random_trained_request(route_name, m, rng);
                   ResolvedQuery rq = resolve_query(sc, m, r);
-                  rq.query.enrich_field = *enrich;
+                  enrichment->apply(rq.query);
                   if (route != rom::Route::injection) return rq.query;
                   try {
                     ev.evaluate(rq.query);  // refused outside the chamber; not timed

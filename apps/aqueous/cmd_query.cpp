@@ -40,13 +40,7 @@ Command add_query_command(CLI::App& root) {
   cmd->add_option("--location", request->location,
                   "implant angle [deg] (0 = inferior, + nasal) or injection point X,Y,Z [mm]");
   cmd->add_flag("--no-estimate", *no_estimate, "skip the a posteriori error estimate");
-  auto enrich = std::make_shared<bool>(false);
-  cmd->add_flag("--enrich-field", *enrich,
-                "injection: field in span(basis, c0) (~4x smaller field error, ~1.6 ms; docs/rom.md)");
-  auto enrich_k = std::make_shared<int>(1);
-  cmd->add_option("--enrichment-vectors", *enrich_k, "with --enrich-field: c0 and the next local Krylov vectors")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 20));
+  const auto enrichment = add_enrichment_options(*cmd, "solve");
   cmd->add_flag("--fields", *fields, "with --out: also write the reconstructed c = Phi a(t) as DIR/rom_fields.h5 + .xdmf");
   cmd->footer(
       "The same --route, --timescale-s, --location and scenario options (--config, --set: dose, output times\n"
@@ -69,8 +63,7 @@ Command add_query_command(CLI::App& root) {
             ResolvedQuery rq = resolve_query(sc, m, r);
             check_hard_range(m, rq.query);
             rq.query.estimate = !*no_estimate;
-            rq.query.enrich_field = *enrich;
-            rq.query.enrichment_vectors = *enrich_k;
+            enrichment->apply(rq.query);
             if (*fields && opts->out_dir.empty()) throw InputError("--fields needs --out");
             rq.query.keep_states = *fields;
             rom::RouteEvaluator ev = model.evaluator(route);

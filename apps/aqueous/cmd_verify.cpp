@@ -34,12 +34,7 @@ Command add_verify_command(CLI::App& root) {
   cmd->add_option("--rom", *rom_path, "ROM file written by aqueous train")->required();
   cmd->add_option("--samples", *samples, "parameter points per route")->capture_default_str();
   cmd->add_option("--seed", *seed, "random seed of the samples")->capture_default_str();
-  auto enrich = std::make_shared<bool>(false);
-  cmd->add_flag("--enrich-field", *enrich, "injection: verify the field enriched by c0 (as aqueous query --enrich-field)");
-  auto enrich_k = std::make_shared<int>(1);
-  cmd->add_option("--enrichment-vectors", *enrich_k, "with --enrich-field: c0 and the next local Krylov vectors")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 20));
+  const auto enrichment = add_enrichment_options(*cmd, "verify");
   cmd->add_option("--routes", *routes, "routes to verify (default: all in the ROM file)");
   add_cache_option(*cmd, *cache);
   cmd->footer(
@@ -94,8 +89,7 @@ Command add_verify_command(CLI::App& root) {
                 const double full_s = full_clock.seconds();
                 ResolvedQuery rq = resolve_query(sc, m, r);
                 rq.query.keep_states = true;
-                rq.query.enrich_field = *enrich;
-                rq.query.enrichment_vectors = *enrich_k;
+                enrichment->apply(rq.query);
                 const rom::QueryResult res = ev.evaluate(rq.query);
                 rom::Query q_timed = rq.query;  // the query of the target: no states kept
                 q_timed.keep_states = false;

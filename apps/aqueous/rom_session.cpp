@@ -5,6 +5,8 @@
 #include "physics/transport_sources.hpp"
 #include "rom/transport_adapter.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdio>
 
@@ -121,6 +123,15 @@ TransportRequest random_trained_request(const std::string& route_name, const rom
     r.location = b;
   }
   return r;
+}
+
+std::shared_ptr<EnrichmentFlags> add_enrichment_options(CLI::App& cmd, const std::string& what) {
+  auto f = std::make_shared<EnrichmentFlags>();
+  cmd.add_flag("--enrich-field", f->enrich_field, "injection: " + what + " the field in span(basis, c0) (docs/rom.md)");
+  cmd.add_option("--enrichment-vectors", f->vectors, "with --enrich-field: c0 and the next local Krylov vectors")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  return f;
 }
 
 std::array<double, 2> parse_range(const std::string& text, const std::string& key) {

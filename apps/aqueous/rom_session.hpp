@@ -11,9 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
+
+namespace CLI {
+class App;
+}
 
 namespace aqueous::app {
 
@@ -53,6 +58,15 @@ mesh::Mesh mesh_from_rom(const rom::MeshData& data);
 /// points (the caller rejects points outside the anterior chamber).
 TransportRequest random_trained_request(const std::string& route_name, const rom::RouteModel& model,
                                         std::mt19937_64& rng);
+
+/// --enrich-field and the enrichment vectors (query, verify, bench rom; injection_enrichment.hpp).
+struct EnrichmentFlags {
+  bool enrich_field = false;
+  int vectors = 1;
+  void apply(rom::Query& q) const { q.enrich_field = enrich_field, q.enrichment_vectors = vectors; }
+};
+/// Adds --enrich-field and --enrichment-vectors; `what` completes the flag's help.
+std::shared_ptr<EnrichmentFlags> add_enrichment_options(CLI::App& cmd, const std::string& what);
 
 /// "lo:hi" -> {lo, hi}. @throws InputError naming key.
 std::array<double, 2> parse_range(const std::string& text, const std::string& key);
