@@ -14,6 +14,7 @@ add_library(aqueous_rom STATIC
   error_estimator.cpp
   output_adjoint.cpp
   injection_enrichment.cpp
+  bolus_transients.cpp
   route_model.cpp
   rom_file.cpp
 )

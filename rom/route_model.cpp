@@ -254,6 +254,14 @@ RouteModel train_on_runs(const SnapshotStore& store, const std::vector<int>& run
     const PodResult responses = pod(R, ops.mass, compress);
     for (Eigen::Index k = 0; k < responses.basis.cols(); ++k) prescribed.push_back(responses.basis.col(k));
   }
+  if (route == Route::injection && sources.injection_transient_modes.cols() > 0 &&
+      sources.injection_transient_modes.rows() != ops.n_dofs())
+    throw InputError("train: the injection transient modes do not match the mesh (" +
+                     std::to_string(sources.injection_transient_modes.rows()) + " rows, " +
+                     std::to_string(ops.n_dofs()) + " dofs)");
+  if (route == Route::injection)
+    for (Eigen::Index k = 0; k < sources.injection_transient_modes.cols(); ++k)
+      prescribed.push_back(sources.injection_transient_modes.col(k));
   Eigen::MatrixXd P(ops.n_dofs(), static_cast<Eigen::Index>(prescribed.size()));
   for (std::size_t k = 0; k < prescribed.size(); ++k) P.col(static_cast<Eigen::Index>(k)) = prescribed[k];
   const PodResult pod_result = pod(S, ops.mass, options.pod, P);

@@ -103,6 +103,9 @@ struct RouteSources {
   /// (precompute_implant_sources) so repeated builds (leave_one_out) assemble nothing
   Eigen::MatrixXd implant_grid;
   Eigen::MatrixXd implant_midpoints;
+  /// injection, optional: POD modes of bolus transients (bolus_transients.hpp), prescribed
+  /// to the basis after the constant (so the runs' POD adds what they lack)
+  Eigen::MatrixXd injection_transient_modes;
 };
 
 /// Fills implant_grid and implant_midpoints from implant_distribution.

@@ -42,6 +42,13 @@ Command add_train_command(CLI::App& root) {
   cmd->add_option("--calibrate", s->calibration_target,
                   "> 0: scale the estimator by leave-one-out so that its smallest effectivity on a left-out run is this")
       ->capture_default_str();
+  cmd->add_option("--transient-boluses", s->transient_boluses,
+                  "injection: also put the early transients of this many random boluses in the basis (0: none; docs/rom.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--transient-modes", s->transient_modes, "injection: POD modes of those transients at most")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   cmd->add_flag("--update", *update,
                 "keep the other routes of an existing --out file (same mesh) and replace only the routes trained now");
   cmd->add_option("--work", *work, "folder of the full-order runs (default: <out>.runs); reused on restart");

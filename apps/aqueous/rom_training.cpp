@@ -4,11 +4,15 @@
 #include "common/error.hpp"
 #include "common_options.hpp"
 #include "fem/point_locator.hpp"
+#include "rom/bolus_transients.hpp"
+#include "rom/pod.hpp"
+#include "rom/sources.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <random>
 
 namespace aqueous::app {
 namespace fs = std::filesystem;
@@ -28,6 +32,61 @@ std::string fmt(const char* f, double x) {
   char b[64];
   std::snprintf(b, sizeof b, f, x);
   return b;
+}
+
+
+/// Bounding box of the injection candidates [m].
+std::array<Eigen::Vector3d, 2> candidate_box(const std::vector<TransportRequest>& candidates) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& c : candidates) {
+    const Eigen::Vector3d x = scenario::parse_point_mm(c.location, "training point");
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  return {lo, hi};
+}
+
+/// POD modes of the early transients of `n_boluses` boluses at random points of the box inside the
+/// anterior chamber (rom/bolus_transients.hpp), at the reference flow of the first run.
+Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::RouteSources& sources,
+                                          const rom::SnapshotRun& first, const std::array<Eigen::Vector3d, 2>& box,
+                                          const TrainSettings& s, const Log& log) {
+  Stopwatch clock;
+  const int n = fo.ops.n_dofs();
+  const int ac = fo.eye.mesh().region_tag("anterior_chamber");
+  const Eigen::MatrixXd unit = Eigen::VectorXd::Constant(n, 1.0 / std::sqrt(fo.ops.mass.sum()));
+  const rom::InjectionProjector projector(fo.mesh, fo.ops.mass, unit, sources.injection_radius_m);
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::MatrixXd c0 = Eigen::MatrixXd::Zero(n, s.transient_boluses);
+  for (int b = 0, tries = 0; b < s.transient_boluses; ++tries) {
+    if (tries > 1000 * s.transient_boluses) throw InputError("train: no bolus point inside the anterior chamber in the training box");
+    Eigen::Vector3d x;
+    for (int d = 0; d < 3; ++d) x(d) = box[0](d) + u(rng) * (box[1](d) - box[0](d));
+    if (projector.locate(x) < 0) continue;
+    rom::InjectionProjector::Result r;
+    try {
+      r = projector.project(x, 1.0);
+    } catch (const InputError&) {
+      continue;
+    }
+    if (r.region != ac) continue;
+    for (std::size_t m = 0; m < r.dofs.size(); ++m) c0(r.dofs[m], b) = r.values(static_cast<Eigen::Index>(m));
+    ++b;
+  }
+  rom::ReferenceFlow flow{first.velocity_coefficients, first.diffusivity_m2_s, rom::AdvectionForm::conservative};
+  if (first.times_s.size() < 2) throw InputError("train: the injection runs need at least two output times");
+  const Eigen::MatrixXd states = rom::bolus_transients(fo.ops, flow, c0, first.times_s[1] - first.times_s[0]);
+  rom::PodOptions po;
+  po.energy_tolerance = 1e-14;
+  po.max_rank = s.transient_modes;
+  const rom::PodResult p = rom::pod(states, fo.ops.mass, po);
+  char msg[200];
+  std::snprintf(msg, sizeof msg, "train injection: %d bolus transients, %d states, %d POD modes (discarded energy %.2e), %.1f s",
+                s.transient_boluses, static_cast<int>(states.cols()), p.rank,
+                p.total_energy > 0 ? p.discarded_energy / p.total_energy : 0.0, clock.seconds());
+  log(msg);
+  return p.basis;
 }
 
 }  // namespace
@@ -124,6 +183,9 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       store.add(dir / "transport.h5");
     };
     for (int i : chosen) run(i);
+    if (route == rom::Route::injection && s.transient_boluses > 0)
+      sources.injection_transient_modes =
+          injection_transient_modes(fo, sources, store.run(0), candidate_box(candidates), s, log);
 
     nlohmann::json steps = nlohmann::json::array();
     rom::RouteModel rm;
@@ -187,13 +249,8 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
     } else if (route == rom::Route::lens) {
       rm.trained.timescale_min_s = s.lens_timescale_s[0], rm.trained.timescale_max_s = s.lens_timescale_s[1];
     } else {
-      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-      for (const auto& c : candidates) {
-        const Eigen::Vector3d x = scenario::parse_point_mm(c.location, "training point");
-        lo = lo.cwiseMin(x);
-        hi = hi.cwiseMax(x);
-      }
-      rm.trained.location_min_m = lo, rm.trained.location_max_m = hi;
+      const auto box = candidate_box(candidates);
+      rm.trained.location_min_m = box[0], rm.trained.location_max_m = box[1];
     }
     report["routes"][route_name] = {{"runs", store.n_runs()}, {"rank", rm.rank()}, {"steps", steps}, {"calibration", cal_json},
                                     {"adjoint", adjoint_json}, {"full_order_s", full_order_s},

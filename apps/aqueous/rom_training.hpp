@@ -16,6 +16,9 @@
 // `train` restarts where it stopped (transport.h5 appears only when complete).
 // Optionally (--calibrate T) the estimator is scaled by leave-one-out over the runs
 // (rom/route_model.hpp) so that its smallest effectivity on a left-out run is T.
+// Injection, optionally (--transient-boluses B): before the greedy, the first output
+// intervals of B boluses at random points of the training box (one Crank-Nicolson block
+// run, rom/bolus_transients.hpp), POD-compressed and prescribed to the basis.
 #include "rom_session.hpp"
 
 #include <filesystem>
@@ -36,6 +39,10 @@ struct TrainSettings {
   int n_lens_timescales = 9;          ///< the lens set is one-dimensional: denser
   double implant_grid_step_deg = 1.0;  ///< angle step of the interpolated implant source
   double calibration_target = 0.0;     ///< > 0: leave-one-out calibration, min effectivity on left-out runs
+  /// injection: early transients of this many boluses at random points of the training box
+  /// (rom/bolus_transients.hpp), POD-compressed to at most transient_modes prescribed vectors
+  int transient_boluses = 0;
+  int transient_modes = 400;
   std::filesystem::path work_dir;   ///< run folders
 };
 

@@ -5,6 +5,8 @@
 // timescale), the injection (point) and the lens (timescale).
 #include "physics/transport_solver.hpp"
 #include "physics/transport_sources.hpp"
+#include "rom/bolus_transients.hpp"
+#include "rom/pod.hpp"
 #include "rom/route_model.hpp"
 #include "rom/snapshot_store.hpp"
 #include "rom/transport_adapter.hpp"
@@ -14,6 +16,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 namespace aqueous {
 namespace {
@@ -258,4 +261,58 @@ TEST(RomTrain, InjectionAndLensEstimatesBoundUnseenErrors) {
 }
 
 }  // namespace
+/// The early transients of boluses elsewhere (rom/bolus_transients.hpp) prescribed to the
+/// injection basis: an unseen point's field error falls, the estimate still bounds it.
+TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
+  const TrainingBox& b = training_box();
+  const auto t = b.times(2.0, 40);
+  rom::SnapshotStore store;
+  int k = 0;
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.3, 0.3, 0.5), Eigen::Vector3d(0.3, 0.7, 0.5),
+                                    Eigen::Vector3d(0.7, 0.5, 0.5)}) {
+    test::SyntheticRun run;
+    run.route = "injection";
+    run.location_m = x0;
+    run.velocity_coefficients = b.box.reference_coefficients;
+    run.diffusivity_m2_s = b.box.diffusivity_m2_s;
+    store.add(test::write_snapshot_file(b.dir, "injection_" + std::to_string(k++), b.box.mesh, b.ops.mass, run, t,
+                                        b.injection(x0, t)));
+  }
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(0.25, 0.75);
+  Eigen::MatrixXd c0(b.ops.n_dofs(), 40);
+  for (Eigen::Index j = 0; j < c0.cols(); ++j)
+    c0.col(j) = physics::injection_bolus(*b.box.op, Eigen::Vector3d(u(gen), u(gen), u(gen)), kRadius, 1.0);
+  const rom::ReferenceFlow flow{b.box.reference_coefficients, b.box.diffusivity_m2_s, rom::AdvectionForm::conservative};
+  rom::BolusTransientOptions o;
+  o.substeps = 8;
+  o.save_every = 2;
+  const Eigen::MatrixXd states = rom::bolus_transients(b.ops, flow, c0, t[1] - t[0], o);
+  rom::PodOptions po;
+  po.energy_tolerance = 1e-12;
+  po.max_rank = 60;
+  rom::RouteSources with = b.sources();
+  with.injection_transient_modes = rom::pod(states, b.ops.mass, po).basis;
+  const rom::RouteModel plain = rom::train_route(store, rom::Route::injection, b.ops, b.sources(), b.train_options(1e-6));
+  const rom::RouteModel enriched = rom::train_route(store, rom::Route::injection, b.ops, with, b.train_options(1e-6));
+  EXPECT_GT(enriched.rank(), plain.rank());
+  // the modes lie in the basis: their M-projection error is round-off
+  const Eigen::MatrixXd& Phi = enriched.basis;
+  const Eigen::MatrixXd R = with.injection_transient_modes - Phi * (Phi.transpose() * (b.ops.mass * with.injection_transient_modes));
+  EXPECT_LT(R.norm(), 1e-8 * with.injection_transient_modes.norm());
+  rom::RouteEvaluator ev_plain(plain, &b.mesh, &b.ops.mass), ev_enriched(enriched, &b.mesh, &b.ops.mass);
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.4, 0.5, 0.5), Eigen::Vector3d(0.6, 0.35, 0.45)}) {
+    rom::Query q;
+    q.times_s = t;
+    q.location_m = x0;
+    const Eigen::MatrixXd full = b.injection(x0, t);
+    std::printf("injection at (%.2f, %.2f, %.2f) without / with %d transient modes:\n", x0.x(), x0.y(), x0.z(),
+                static_cast<int>(with.injection_transient_modes.cols()));
+    const Comparison a = compare(ev_plain, q, full, b);
+    const Comparison c = compare(ev_enriched, q, full, b);
+    EXPECT_LT(c.truth.relative_field_error, 0.25 * a.truth.relative_field_error);  // measured 0.10x, 0.14x
+    EXPECT_GE(c.effectivity(), 1.0);
+  }
+}
+
 }  // namespace aqueous
