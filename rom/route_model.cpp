@@ -535,13 +535,20 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     res.cv[n] = coefficient_of_variation(means);
   }
 
+  // injection: the state at t = 0 is the bolus itself, known exactly, so the field shows it
+  // rather than its projection Phi a0 (the t = 0 term would otherwise dominate the field
+  // error of an unseen point, docs/rom.md); the Galerkin trajectory for t > 0 is unchanged
+  res.exact_initial = m.route == Route::injection && !res.enriched && t[0] == 0.0;
+
   // error estimate
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   if ((q.estimate && fc.has_residual) || q.keep_states) {
     A = res.enriched ? enr.phi_coefficients : Eigen::MatrixXd(fc.propagator->coordinate_map() * zeta);
     double norm2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * (res.enriched ? enr.norm_squared(n) : A.col(n).squaredNorm());
+    for (Eigen::Index n = 0; n < N; ++n)
+      norm2 += w[n] * (res.enriched ? enr.norm_squared(n)
+                                    : (n == 0 && res.exact_initial ? ic.norm_squared : A.col(n).squaredNorm()));
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) {
@@ -557,7 +564,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     // the calibration sharpens the field estimate only; the output bounds below use the
     // uncalibrated Delta (a calibrated one fell below the lens CV error, docs/rom.md)
     const Eigen::VectorXd delta = propagate_error(t, rho, fc.gamma, res.initial_error);
-    const Eigen::VectorXd field_delta = cal * delta;
+    Eigen::VectorXd field_delta = cal * delta;
+    if (res.exact_initial) field_delta(0) = 0.0;
     res.stability_s = fc.gamma;
     res.field_error.assign(field_delta.data(), field_delta.data() + N);
     double err2 = 0.0;
@@ -615,6 +623,11 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   }
   if (q.keep_states) {
     res.states = A;
+    if (res.exact_initial) {
+      res.states.col(0).setZero();
+      res.initial_dofs = ic.dofs;
+      res.initial_values = ic.values;
+    }
     if (res.enriched) {
       res.enrichment_dofs = enr.dofs;
       res.enrichment_values = enr.vectors;
@@ -638,6 +651,9 @@ Eigen::MatrixXd reconstruct_field(const RouteModel& model, const QueryResult& re
     for (std::size_t m = 0; m < result.enrichment_dofs.size(); ++m)
       c.row(result.enrichment_dofs[m]).noalias() +=
           result.enrichment_values.row(static_cast<Eigen::Index>(m)) * result.enrichment_coefficients;
+  if (result.exact_initial)
+    for (std::size_t m = 0; m < result.initial_dofs.size(); ++m)
+      c(result.initial_dofs[m], 0) += result.initial_values(static_cast<Eigen::Index>(m));
   return c;
 }
 

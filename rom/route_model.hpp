@@ -219,6 +219,11 @@ struct QueryResult {
   std::vector<int> enrichment_dofs;         ///< support of the enrichment vectors E (if keep_states)
   Eigen::MatrixXd enrichment_values;        ///< E there (|dofs| x k)
   Eigen::MatrixXd enrichment_coefficients;  ///< (k x N)
+  // injection without enrichment, first output time 0: c(t_0) is the bolus c0 itself (known
+  // exactly), not its projection Phi a0; the Galerkin trajectory for t > 0 is unchanged
+  bool exact_initial = false;
+  std::vector<int> initial_dofs;            ///< c0's support (if keep_states)
+  Eigen::VectorXd initial_values;           ///< c0 there
   std::vector<std::string> warnings;        ///< outside the trained range, flow not the reference, ...
   double solve_s = 0.0;                     ///< wall time of evaluate()
   bool adjoint_outputs = false;             ///< fluid, outputs and CV from the output adjoint (output_adjoint.hpp)

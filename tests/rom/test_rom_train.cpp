@@ -310,7 +310,11 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
                 static_cast<int>(with.injection_transient_modes.cols()));
     const Comparison a = compare(ev_plain, q, full, b);
     const Comparison c = compare(ev_enriched, q, full, b);
-    EXPECT_LT(c.truth.relative_field_error, 0.25 * a.truth.relative_field_error);  // measured 0.10x, 0.14x
+    EXPECT_LT(c.truth.relative_field_error, 0.25 * a.truth.relative_field_error);  // measured 0.08x, 0.12x
+    // the field at t = 0 is the bolus itself (QueryResult::exact_initial), not its projection
+    EXPECT_TRUE(c.result.exact_initial);
+    EXPECT_LE(c.truth.field_error[0], 1e-12 * std::sqrt(full.col(0).dot(b.ops.mass * full.col(0))));
+    EXPECT_EQ(c.result.field_error[0], 0.0);
     EXPECT_GE(c.effectivity(), 1.0);
   }
 }
