@@ -45,6 +45,25 @@ Eigen::VectorXd read_attr_doubles(const io::Hdf5Reader& in, const std::string& o
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+/// An OutputAdjoint (output_adjoint.hpp) as group dg.
+void write_adjoint(io::Hdf5Writer& out, const std::string& dg, const OutputAdjoint& d) {
+  out.create_group(dg);
+  std::string names;
+  for (const std::string& name : d.names) names += (names.empty() ? "" : ",") + name;
+  out.set_attribute(dg, "names", names);
+  out.set_attribute(dg, "reference_form", to_string(d.flow.form));
+  out.set_attribute(dg, "reference_diffusivity_m2_s", d.flow.diffusivity_m2_s);
+  attr_doubles(out, dg, "reference_velocity_coefficients", d.flow.velocity_coefficients);
+  out.set_attribute(dg, "svd_tolerance", d.svd_tolerance);
+  out.set_attribute(dg, "integration_rtol", d.integration_rtol);
+  out.set_attribute(dg, "offline_s", d.offline_s);
+  write_vector(out, dg + "/volumes_m3", Eigen::Map<const Eigen::VectorXd>(d.volumes_m3.data(), static_cast<Eigen::Index>(d.volumes_m3.size())));
+  write_vector(out, dg + "/times_s", Eigen::Map<const Eigen::VectorXd>(d.times_s.data(), static_cast<Eigen::Index>(d.times_s.size())));
+  write_dense(out, dg + "/basis_t", d.basis_t);
+  write_dense(out, dg + "/coefficients", d.coefficients);
+  write_dense(out, dg + "/truncation", d.truncation);
+}
+
 void write_route(io::Hdf5Writer& out, const RouteModel& m) {
   const std::string g = "/routes/" + std::string(to_string(m.route));
   out.create_group(g);
@@ -119,30 +138,34 @@ void write_route(io::Hdf5Writer& out, const RouteModel& m) {
   out.set_attribute(eg, "calibration", e.calibration);
   out.set_attribute(eg, "enriched_calibration", e.enriched_calibration);
   out.set_attribute(eg, "inner_product_length_m", e.inner_product_length_m);
-  if (!m.dual.empty()) {
-    const OutputAdjoint& d = m.dual;
-    const std::string dg = g + "/adjoint";
-    out.create_group(dg);
-    std::string names;
-    for (const std::string& name : d.names) names += (names.empty() ? "" : ",") + name;
-    out.set_attribute(dg, "names", names);
-    out.set_attribute(dg, "reference_form", to_string(d.flow.form));
-    out.set_attribute(dg, "reference_diffusivity_m2_s", d.flow.diffusivity_m2_s);
-    attr_doubles(out, dg, "reference_velocity_coefficients", d.flow.velocity_coefficients);
-    out.set_attribute(dg, "svd_tolerance", d.svd_tolerance);
-    out.set_attribute(dg, "integration_rtol", d.integration_rtol);
-    out.set_attribute(dg, "offline_s", d.offline_s);
-    write_vector(out, dg + "/volumes_m3", Eigen::Map<const Eigen::VectorXd>(d.volumes_m3.data(), static_cast<Eigen::Index>(d.volumes_m3.size())));
-    write_vector(out, dg + "/times_s", Eigen::Map<const Eigen::VectorXd>(d.times_s.data(), static_cast<Eigen::Index>(d.times_s.size())));
-    write_dense(out, dg + "/basis_t", d.basis_t);
-    write_dense(out, dg + "/coefficients", d.coefficients);
-    write_dense(out, dg + "/truncation", d.truncation);
-  }
+  if (!m.dual.empty()) write_adjoint(out, g + "/adjoint", m.dual);
+  if (!m.handover.empty()) write_adjoint(out, g + "/handover", m.handover);
   if (!m.enrichment.empty()) {  // injection_enrichment.hpp
     out.create_group(g + "/enrichment");
     write_sparse(out, g + "/enrichment/effective_mass", m.enrichment.effective_mass);
     write_sparse(out, g + "/enrichment/stiffness", m.enrichment.stiffness);
   }
+}
+
+OutputAdjoint read_adjoint(const io::Hdf5Reader& in, const std::string& dg, int n) {
+  OutputAdjoint d;
+  d.names = split(in.attribute_string(dg, "names"), ',');
+  d.flow.form = advection_form_from_string(in.attribute_string(dg, "reference_form"), in.path().string() + ": adjoint reference_form");
+  d.flow.diffusivity_m2_s = in.attribute_double(dg, "reference_diffusivity_m2_s");
+  d.flow.velocity_coefficients = read_attr_doubles(in, dg, "reference_velocity_coefficients", -1);
+  d.svd_tolerance = in.attribute_double(dg, "svd_tolerance");
+  d.integration_rtol = in.attribute_double(dg, "integration_rtol");
+  d.offline_s = in.attribute_double(dg, "offline_s");
+  const int n_out = static_cast<int>(d.names.size());
+  const Eigen::VectorXd vol = read_vector(in, dg + "/volumes_m3", n_out);
+  d.volumes_m3.assign(vol.data(), vol.data() + vol.size());
+  const Eigen::VectorXd times = read_vector(in, dg + "/times_s");
+  d.times_s.assign(times.data(), times.data() + times.size());
+  d.basis_t = read_dense(in, dg + "/basis_t", -1, n);
+  d.coefficients = read_dense(in, dg + "/coefficients", static_cast<int>(d.basis_t.rows()), n_out * d.n_times());
+  d.truncation = read_dense(in, dg + "/truncation", n_out, d.n_times());
+  if (n_out == 0 || d.n_times() < 2) throw_file_error(in, dg, "empty output adjoint");
+  return d;
 }
 
 RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
@@ -235,26 +258,8 @@ RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
   e.calibration = in.attribute_double(eg, "calibration");
   if (in.has_attribute(eg, "enriched_calibration")) e.enriched_calibration = in.attribute_double(eg, "enriched_calibration");
   e.inner_product_length_m = in.attribute_double(eg, "inner_product_length_m");
-  const std::string dg = g + "/adjoint";
-  if (in.exists(dg)) {
-    OutputAdjoint& d = m.dual;
-    d.names = split(in.attribute_string(dg, "names"), ',');
-    d.flow.form = advection_form_from_string(in.attribute_string(dg, "reference_form"), in.path().string() + ": adjoint reference_form");
-    d.flow.diffusivity_m2_s = in.attribute_double(dg, "reference_diffusivity_m2_s");
-    d.flow.velocity_coefficients = read_attr_doubles(in, dg, "reference_velocity_coefficients", -1);
-    d.svd_tolerance = in.attribute_double(dg, "svd_tolerance");
-    d.integration_rtol = in.attribute_double(dg, "integration_rtol");
-    d.offline_s = in.attribute_double(dg, "offline_s");
-    const int n_out = static_cast<int>(d.names.size());
-    const Eigen::VectorXd vol = read_vector(in, dg + "/volumes_m3", n_out);
-    d.volumes_m3.assign(vol.data(), vol.data() + vol.size());
-    const Eigen::VectorXd times = read_vector(in, dg + "/times_s");
-    d.times_s.assign(times.data(), times.data() + times.size());
-    d.basis_t = read_dense(in, dg + "/basis_t", -1, n);
-    d.coefficients = read_dense(in, dg + "/coefficients", static_cast<int>(d.basis_t.rows()), n_out * d.n_times());
-    d.truncation = read_dense(in, dg + "/truncation", n_out, d.n_times());
-    if (n_out == 0 || d.n_times() < 2) throw_file_error(in, dg, "empty output adjoint");
-  }
+  if (in.exists(g + "/adjoint")) m.dual = read_adjoint(in, g + "/adjoint", n);
+  if (in.exists(g + "/handover")) m.handover = read_adjoint(in, g + "/handover", n);
   if (in.exists(g + "/enrichment")) {
     m.enrichment.effective_mass = read_sparse(in, g + "/enrichment/effective_mass");
     m.enrichment.stiffness = read_sparse(in, g + "/enrichment/stiffness");
@@ -338,6 +343,8 @@ nlohmann::json rom_info(const ReducedModel& model) {
                       {"enriched_calibration", m.estimator.enriched_calibration},
                       {"source_interpolation_relative", m.estimator.source_interpolation_relative}};
     r["field_enrichment"] = !m.enrichment.empty();
+    if (!m.handover.empty())
+      r["handover"] = {{"time_s", m.handover.times_s.back()}, {"rank", m.handover.rank()}, {"offline_s", m.handover.offline_s}};
     if (!m.dual.empty())
       r["output_adjoint"] = {{"outputs", m.dual.names}, {"rank", m.dual.rank()}, {"n_times", m.dual.n_times()},
                              {"t_end_s", m.dual.times_s.back()}, {"svd_tolerance", m.dual.svd_tolerance},

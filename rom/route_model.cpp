@@ -190,6 +190,8 @@ Calibration leave_one_out(const SnapshotStore& store, Route route, const FullOrd
     q.diffusivity_m2_s = run.diffusivity_m2_s;
     q.times_s = run.times_s;
     q.keep_states = true;
+    if (route == Route::injection && options.injection_handover && run.concentration.cols() >= 2)
+      q.handover_coefficients = m.basis.transpose() * (store.mass() * run.concentration.col(1));
     const QueryResult res = ev.evaluate(q);
     const TrueError te = true_error(m, res, run.concentration, store.mass(), run.dose);
     if (route == Route::injection) {  // the enriched field's estimator, on the same left-out run
@@ -539,12 +541,37 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   // rather than its projection Phi a0 (the t = 0 term would otherwise dominate the field
   // error of an unseen point, docs/rom.md); the Galerkin trajectory for t > 0 is unchanged
   res.exact_initial = m.route == Route::injection && !res.enriched && t[0] == 0.0;
+  // ... and from t_1 on the trajectory starts from the exact projection a(t_1) = Phi^T M c(t_1),
+  // a local sum over c0's support with the adjoint of the basis coefficients (handover): the
+  // bolus' passage in [0, t_1] is what the basis represents worst (docs/rom.md)
+  Eigen::MatrixXd zeta_h;  // handover trajectory at t_1, t_2, ... (propagator coordinates)
+  AdjointOutputs a1;
+  if (q.handover_coefficients && q.handover_coefficients->size() != m.rank())
+    throw InputError("query: handover coefficients of size " + std::to_string(q.handover_coefficients->size()) +
+                     " for rank " + std::to_string(m.rank()));
+  const bool adjoint_handover = !m.handover.empty() && m.handover.n_times() == 2 && N >= 2 &&
+                                std::abs(m.handover.times_s[1] - t[1]) <= 1e-9 * t[1] &&
+                                static_cast<int>(m.handover.names.size()) == m.rank();
+  if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover)) {
+    if (q.handover_coefficients) {
+      a1.value = Eigen::MatrixXd::Zero(m.rank(), 2);
+      a1.value.col(1) = *q.handover_coefficients;
+      a1.bound = Eigen::MatrixXd::Zero(m.rank(), 2);
+    } else {
+      a1 = evaluate_output_adjoint(m.handover, ic.dofs, ic.values);
+    }
+    std::vector<double> shifted(t.begin() + 1, t.end());
+    for (double& s : shifted) s -= t[1];
+    zeta_h = fc.propagator->coordinates(a1.value.col(1), {}, shifted);
+    res.handover = true;
+  }
 
   // error estimate
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   if ((q.estimate && fc.has_residual) || q.keep_states) {
     A = res.enriched ? enr.phi_coefficients : Eigen::MatrixXd(fc.propagator->coordinate_map() * zeta);
+    if (res.handover) A.rightCols(N - 1) = fc.propagator->coordinate_map() * zeta_h;
     double norm2 = 0.0;
     for (Eigen::Index n = 0; n < N; ++n)
       norm2 += w[n] * (res.enriched ? enr.norm_squared(n)
@@ -565,6 +592,18 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     // uncalibrated Delta (a calibrated one fell below the lens CV error, docs/rom.md)
     const Eigen::VectorXd delta = propagate_error(t, rho, fc.gamma, res.initial_error);
     Eigen::VectorXd field_delta = cal * delta;
+    if (res.handover) {
+      // e(t_1) = c(t_1) - Phi a(t_1): at most the error of Phi a0's trajectory at t_1 (the M-projection
+      // is the best approximation) plus the adjoint's truncation; then propagated with the handover
+      // trajectory's own residual
+      const Eigen::VectorXd rho_h = fc.residual.norms(zeta_h, Eigen::VectorXd::Zero(N - 1), weights);
+      std::vector<double> shifted(t.begin() + 1, t.end());
+      for (double& s : shifted) s -= t[1];
+      const double e1 = delta(1) + a1.bound.col(1).norm();
+      const Eigen::VectorXd delta_h = propagate_error(shifted, rho_h, fc.gamma, e1);
+      field_delta.tail(N - 1) = cal * delta_h;
+      for (Eigen::Index n = 1; n < N; ++n) res.residual_norm[static_cast<std::size_t>(n)] = rho_h(n - 1);
+    }
     if (res.exact_initial) field_delta(0) = 0.0;
     res.stability_s = fc.gamma;
     res.field_error.assign(field_delta.data(), field_delta.data() + N);

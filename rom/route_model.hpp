@@ -84,6 +84,10 @@ struct RouteModel {
   Eigen::MatrixXd source_reduced;         ///< Phi^T s_g (r x N_s): implant grid, lens (1), injection (0)
   EstimatorData estimator;
   OutputAdjoint dual;                     ///< injection: adjoint outputs (empty: outputs from the POD model)
+  /// injection, optional: adjoint of the basis coefficients phi_i^T M c at times {0, t_1}
+  /// (functionals "phi<i>", volume 1): the exact projection of c(t_1), from which the
+  /// field is propagated (QueryResult::handover; docs/rom.md)
+  OutputAdjoint handover;
   InjectionEnrichment enrichment;         ///< injection: M_eff, A_ref for the per-query c0 enrichment (empty: none)
   TrainedRange trained;
   std::vector<std::string> snapshot_files;
@@ -128,6 +132,9 @@ struct TrainOptions {
   /// source responses in span(Phi): early M_eff^-1 s and quasi-steady A_ref^-1 s of the lens
   /// source or of every implant grid angle (POD-compressed at the energy tolerance)
   bool prescribe_source_response = true;
+  /// injection: the final model gets RouteModel::handover; leave_one_out then gives each
+  /// left-out query its exact a(t_1) from the run's own snapshot (what the adjoint returns)
+  bool injection_handover = false;
 };
 
 /// A route model on a given M-orthonormal basis (e.g. the identity for r = n tests).
@@ -181,6 +188,9 @@ struct Query {
   /// pessimistic, docs/rom.md); the outputs do not change (adjoint).
   bool enrich_field = false;
   int enrichment_vectors = 1;                    ///< c0 and the next local Krylov vectors (injection_enrichment.hpp)
+  /// injection: a(t_1) = Phi^T M c(t_1) supplied by the caller (leave_one_out: from the snapshot)
+  /// instead of the model's handover adjoint; used as RouteModel::handover is (QueryResult::handover)
+  std::optional<Eigen::VectorXd> handover_coefficients;
 };
 
 struct OutputSeries {
@@ -222,6 +232,9 @@ struct QueryResult {
   // injection without enrichment, first output time 0: c(t_0) is the bolus c0 itself (known
   // exactly), not its projection Phi a0; the Galerkin trajectory for t > 0 is unchanged
   bool exact_initial = false;
+  /// injection with RouteModel::handover: for t >= t_1 the Galerkin trajectory starts from the
+  /// exact projection of c(t_1) (adjoint) instead of from Phi a0
+  bool handover = false;
   std::vector<int> initial_dofs;            ///< c0's support (if keep_states)
   Eigen::VectorXd initial_values;           ///< c0 there
   std::vector<std::string> warnings;        ///< outside the trained range, flow not the reference, ...

@@ -156,6 +156,7 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
     rom::TrainOptions topt;
     topt.pod.energy_tolerance = s.pod_tolerance;
     topt.build.outputs = fo.outputs;
+    topt.injection_handover = route == rom::Route::injection && s.transient_boluses > 0;
 
     // start: centre and two opposite corners of the set
     std::vector<int> chosen;
@@ -239,6 +240,21 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       log(msg);
       adjoint_json = {{"rank", rm.dual.rank()}, {"offline_s", rm.dual.offline_s},
                       {"max_truncation", rm.dual.truncation.maxCoeff()}};
+      // with the bolus transients: the exact projection of c(t_1) from the adjoint of the basis
+      // coefficients (rom/route_model.hpp RouteModel::handover)
+      if (s.transient_boluses > 0) {
+        const std::vector<double>& t = store.run(0).times_s;
+        std::vector<rom::OutputFunctional> phi;
+        for (int i = 0; i < rm.rank(); ++i)
+          phi.push_back({"phi" + std::to_string(i), Eigen::VectorXd(fo.ops.mass * rm.basis.col(i)), 1.0});
+        log("train injection: adjoint of the " + std::to_string(rm.rank()) + " basis coefficients over the first output interval");
+        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[0], t[1]});
+        std::snprintf(msg, sizeof msg, "train injection: handover adjoint rank %d of %d states, %.1f s", rm.handover.rank(),
+                      2 * rm.rank(), rm.handover.offline_s);
+        log(msg);
+        adjoint_json["handover"] = {{"rank", rm.handover.rank()}, {"offline_s", rm.handover.offline_s},
+                                    {"max_truncation", rm.handover.truncation.maxCoeff()}};
+      }
       // the field: per-query enrichment by c0 needs M_eff and A at the reference flow (injection_enrichment.hpp)
       rm.enrichment = rom::make_injection_enrichment(fo.ops, rm.reference);
     }

@@ -6,6 +6,7 @@
 #include "physics/transport_solver.hpp"
 #include "physics/transport_sources.hpp"
 #include "rom/bolus_transients.hpp"
+#include "rom/output_adjoint.hpp"
 #include "rom/pod.hpp"
 #include "rom/route_model.hpp"
 #include "rom/snapshot_store.hpp"
@@ -300,7 +301,16 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
   const Eigen::MatrixXd& Phi = enriched.basis;
   const Eigen::MatrixXd R = with.injection_transient_modes - Phi * (Phi.transpose() * (b.ops.mass * with.injection_transient_modes));
   EXPECT_LT(R.norm(), 1e-8 * with.injection_transient_modes.norm());
-  rom::RouteEvaluator ev_plain(plain, &b.mesh, &b.ops.mass), ev_enriched(enriched, &b.mesh, &b.ops.mass);
+  // and the exact projection of c(t_1) from the adjoint of the basis coefficients (handover)
+  rom::RouteModel handover = enriched;
+  std::vector<rom::OutputFunctional> phi;
+  for (int i = 0; i < handover.rank(); ++i)
+    phi.push_back({"phi" + std::to_string(i), Eigen::VectorXd(b.ops.mass * handover.basis.col(i)), 1.0});
+  rom::AdjointOptions ao;
+  ao.relative_tolerance = 1e-9;
+  handover.handover = rom::compute_output_adjoint(b.ops, flow, phi, {t[0], t[1]}, ao);
+  rom::RouteEvaluator ev_plain(plain, &b.mesh, &b.ops.mass), ev_enriched(enriched, &b.mesh, &b.ops.mass),
+      ev_handover(handover, &b.mesh, &b.ops.mass);
   for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.4, 0.5, 0.5), Eigen::Vector3d(0.6, 0.35, 0.45)}) {
     rom::Query q;
     q.times_s = t;
@@ -315,6 +325,15 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
     EXPECT_TRUE(c.result.exact_initial);
     EXPECT_LE(c.truth.field_error[0], 1e-12 * std::sqrt(full.col(0).dot(b.ops.mass * full.col(0))));
     EXPECT_EQ(c.result.field_error[0], 0.0);
+    const Comparison h = compare(ev_handover, q, full, b);
+    ASSERT_TRUE(h.result.handover);
+    EXPECT_FALSE(c.result.handover);
+    EXPECT_LT(h.truth.relative_field_error, c.truth.relative_field_error);
+    EXPECT_GE(h.effectivity(), 1.0);
+    // a(t_1) is the M-projection of the full-order c(t_1): the error there is the best approximation's
+    const Eigen::VectorXd c1 = full.col(1);
+    const Eigen::VectorXd best = c1 - handover.basis * (handover.basis.transpose() * (b.ops.mass * c1));
+    EXPECT_NEAR(h.truth.field_error[1], std::sqrt(best.dot(b.ops.mass * best)), 1e-6 * std::sqrt(c1.dot(b.ops.mass * c1)));
     EXPECT_GE(c.effectivity(), 1.0);
   }
 }
