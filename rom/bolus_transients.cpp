@@ -34,7 +34,8 @@ Eigen::MatrixXd bolus_transients(const FullOrderOperators& ops, const ReferenceF
   Eigen::Index col = 0;
   for (int interval = 1; interval <= o.intervals; ++interval)
     for (int s = 1; s <= o.substeps; ++s) {
-      c = lu.solve(rhs * c).eval();
+      const Eigen::MatrixXd b = rhs * c;  // evaluated first: SparseLU would redo the product per column
+      c = lu.solve(b);
       const bool dense = interval <= o.dense_intervals && s % o.save_every == 0;
       const bool output = interval > o.dense_intervals && s == o.substeps;
       if (dense || output) out.middleCols(col, B) = c, col += B;
