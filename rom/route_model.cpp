@@ -256,14 +256,12 @@ RouteModel train_on_runs(const SnapshotStore& store, const std::vector<int>& run
     const PodResult responses = pod(R, ops.mass, compress);
     for (Eigen::Index k = 0; k < responses.basis.cols(); ++k) prescribed.push_back(responses.basis.col(k));
   }
-  if (route == Route::injection && sources.injection_transient_modes.cols() > 0 &&
-      sources.injection_transient_modes.rows() != ops.n_dofs())
-    throw InputError("train: the injection transient modes do not match the mesh (" +
-                     std::to_string(sources.injection_transient_modes.rows()) + " rows, " +
-                     std::to_string(ops.n_dofs()) + " dofs)");
-  if (route == Route::injection)
-    for (Eigen::Index k = 0; k < sources.injection_transient_modes.cols(); ++k)
-      prescribed.push_back(sources.injection_transient_modes.col(k));
+  if (const Eigen::MatrixXd& T = sources.injection_transient_modes; route == Route::injection && T.cols() > 0) {
+    if (T.rows() != ops.n_dofs())
+      throw InputError("train: the injection transient modes do not match the mesh (" + std::to_string(T.rows()) +
+                       " rows, " + std::to_string(ops.n_dofs()) + " dofs)");
+    for (Eigen::Index k = 0; k < T.cols(); ++k) prescribed.push_back(T.col(k));
+  }
   Eigen::MatrixXd P(ops.n_dofs(), static_cast<Eigen::Index>(prescribed.size()));
   for (std::size_t k = 0; k < prescribed.size(); ++k) P.col(static_cast<Eigen::Index>(k)) = prescribed[k];
   const PodResult pod_result = pod(S, ops.mass, options.pod, P);
@@ -544,8 +542,9 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   // ... and from t_1 on the trajectory starts from the exact projection a(t_1) = Phi^T M c(t_1),
   // a local sum over c0's support with the adjoint of the basis coefficients (handover): the
   // bolus' passage in [0, t_1] is what the basis represents worst (docs/rom.md)
-  Eigen::MatrixXd zeta_h;  // handover trajectory at t_1, t_2, ... (propagator coordinates)
-  AdjointOutputs a1;
+  Eigen::MatrixXd zeta_h;       // handover trajectory at t_1, t_2, ... (propagator coordinates)
+  std::vector<double> t_from_1;  // t_n - t_1, n >= 1
+  double a1_bound = 0.0;         // ||a(t_1) error||_2 from the adjoint's truncation
   if (q.handover_coefficients && q.handover_coefficients->size() != m.rank())
     throw InputError("query: handover coefficients of size " + std::to_string(q.handover_coefficients->size()) +
                      " for rank " + std::to_string(m.rank()));
@@ -553,16 +552,17 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
                                 std::abs(m.handover.times_s[1] - t[1]) <= 1e-9 * t[1] &&
                                 static_cast<int>(m.handover.names.size()) == m.rank();
   if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover)) {
+    Eigen::VectorXd a1;
     if (q.handover_coefficients) {
-      a1.value = Eigen::MatrixXd::Zero(m.rank(), 2);
-      a1.value.col(1) = *q.handover_coefficients;
-      a1.bound = Eigen::MatrixXd::Zero(m.rank(), 2);
+      a1 = *q.handover_coefficients;
     } else {
-      a1 = evaluate_output_adjoint(m.handover, ic.dofs, ic.values);
+      const AdjointOutputs h = evaluate_output_adjoint(m.handover, ic.dofs, ic.values);
+      a1 = h.value.col(1);
+      a1_bound = h.bound.col(1).norm();
     }
-    std::vector<double> shifted(t.begin() + 1, t.end());
-    for (double& s : shifted) s -= t[1];
-    zeta_h = fc.propagator->coordinates(a1.value.col(1), {}, shifted);
+    t_from_1.assign(t.begin() + 1, t.end());
+    for (double& s : t_from_1) s -= t[1];
+    zeta_h = fc.propagator->coordinates(a1, {}, t_from_1);
     res.handover = true;
   }
 
@@ -597,10 +597,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       // is the best approximation) plus the adjoint's truncation; then propagated with the handover
       // trajectory's own residual
       const Eigen::VectorXd rho_h = fc.residual.norms(zeta_h, Eigen::VectorXd::Zero(N - 1), weights);
-      std::vector<double> shifted(t.begin() + 1, t.end());
-      for (double& s : shifted) s -= t[1];
-      const double e1 = delta(1) + a1.bound.col(1).norm();
-      const Eigen::VectorXd delta_h = propagate_error(shifted, rho_h, fc.gamma, e1);
+      const Eigen::VectorXd delta_h = propagate_error(t_from_1, rho_h, fc.gamma, delta(1) + a1_bound);
       field_delta.tail(N - 1) = cal * delta_h;
       for (Eigen::Index n = 1; n < N; ++n) res.residual_norm[static_cast<std::size_t>(n)] = rho_h(n - 1);
     }

@@ -96,6 +96,22 @@ struct TrainingBox {
     p.releases = {physics::lens_release(*box.op, {box.mesh.boundary_tag("zmax")}, kDose, tau).source};
     return solve(p, t);
   }
+  /// Full-order injections at the points, written as snapshot files injection_<k> and added to
+  /// the store. Returns the number of files written.
+  int add_injection_runs(rom::SnapshotStore& store, const std::vector<Eigen::Vector3d>& points,
+                         const std::vector<double>& t) const {
+    int k = 0;
+    for (const Eigen::Vector3d& x0 : points) {
+      test::SyntheticRun run;
+      run.route = "injection";
+      run.location_m = x0;
+      run.velocity_coefficients = box.reference_coefficients;
+      run.diffusivity_m2_s = box.diffusivity_m2_s;
+      store.add(test::write_snapshot_file(dir, "injection_" + std::to_string(k++), box.mesh, ops.mass, run, t,
+                                          injection(x0, t)));
+    }
+    return k;
+  }
   rom::RouteSources sources() const {
     rom::RouteSources s;
     s.injection_radius_m = kRadius;
@@ -208,17 +224,8 @@ TEST(RomTrain, InjectionAndLensEstimatesBoundUnseenErrors) {
   const TrainingBox& b = training_box();
   const auto t = b.times(2.0, 40);
   rom::SnapshotStore store;
-  int k = 0;
-  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.3, 0.3, 0.5), Eigen::Vector3d(0.3, 0.7, 0.5),
-                                    Eigen::Vector3d(0.5, 0.5, 0.3), Eigen::Vector3d(0.5, 0.5, 0.7)}) {
-    test::SyntheticRun run;
-    run.route = "injection";
-    run.location_m = x0;
-    run.velocity_coefficients = b.box.reference_coefficients;
-    run.diffusivity_m2_s = b.box.diffusivity_m2_s;
-    store.add(test::write_snapshot_file(b.dir, "injection_" + std::to_string(k++), b.box.mesh, b.ops.mass, run, t,
-                                        b.injection(x0, t)));
-  }
+  int k = b.add_injection_runs(store, {Eigen::Vector3d(0.3, 0.3, 0.5), Eigen::Vector3d(0.3, 0.7, 0.5),
+                                       Eigen::Vector3d(0.5, 0.5, 0.3), Eigen::Vector3d(0.5, 0.5, 0.7)}, t);
   for (double tau : {0.2, 2.0}) {
     test::SyntheticRun run;
     run.route = "lens";
@@ -268,17 +275,8 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
   const TrainingBox& b = training_box();
   const auto t = b.times(2.0, 40);
   rom::SnapshotStore store;
-  int k = 0;
-  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.3, 0.3, 0.5), Eigen::Vector3d(0.3, 0.7, 0.5),
-                                    Eigen::Vector3d(0.7, 0.5, 0.5)}) {
-    test::SyntheticRun run;
-    run.route = "injection";
-    run.location_m = x0;
-    run.velocity_coefficients = b.box.reference_coefficients;
-    run.diffusivity_m2_s = b.box.diffusivity_m2_s;
-    store.add(test::write_snapshot_file(b.dir, "injection_" + std::to_string(k++), b.box.mesh, b.ops.mass, run, t,
-                                        b.injection(x0, t)));
-  }
+  b.add_injection_runs(store, {Eigen::Vector3d(0.3, 0.3, 0.5), Eigen::Vector3d(0.3, 0.7, 0.5),
+                               Eigen::Vector3d(0.7, 0.5, 0.5)}, t);
   std::mt19937 gen(5);
   std::uniform_real_distribution<double> u(0.25, 0.75);
   Eigen::MatrixXd c0(b.ops.n_dofs(), 40);
