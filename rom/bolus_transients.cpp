@@ -3,7 +3,7 @@
 
 #include "common/error.hpp"
 
-#include <Eigen/SparseLU>
+#include "time/crank_nicolson_block.hpp"
 
 namespace aqueous::rom {
 
@@ -17,14 +17,9 @@ Eigen::MatrixXd bolus_transients(const FullOrderOperators& ops, const ReferenceF
   if (o.substeps < 1 || o.save_every < 1 || o.dense_intervals < 0 || o.intervals < std::max(1, o.dense_intervals))
     throw InputError("bolus transients: need substeps, save_every >= 1 and intervals >= max(1, dense_intervals)");
   const double theta = step_s / o.substeps;
-  const SparseMatrix Me = ops.effective_mass();
-  const SparseMatrix A = ops.system_matrix(flow.velocity_coefficients, flow.diffusivity_m2_s, flow.form);
-  // Eigen's supernodal SparseLU: its solve with many right-hand sides is 5x faster than
-  // UMFPACK's column by column (la::LuSolver) on the coarse eye (200 columns: 0.58 vs 2.9 s)
-  Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
-  lu.compute(SparseMatrix(Me + 0.5 * theta * A));  // eq. (4), Crank-Nicolson
-  if (lu.info() != Eigen::Success) throw InputError("bolus transients: the Crank-Nicolson matrix is singular");
-  const SparseMatrix rhs = Me - 0.5 * theta * A;
+  // eq. (4), Crank-Nicolson: one LU for all columns
+  const time::BlockCrankNicolson cn(ops.effective_mass(),
+                                    ops.system_matrix(flow.velocity_coefficients, flow.diffusivity_m2_s, flow.form), theta);
 
   const int per_dense = o.substeps / o.save_every;
   const Eigen::Index B = c0.cols();
@@ -34,8 +29,7 @@ Eigen::MatrixXd bolus_transients(const FullOrderOperators& ops, const ReferenceF
   Eigen::Index col = 0;
   for (int interval = 1; interval <= o.intervals; ++interval)
     for (int s = 1; s <= o.substeps; ++s) {
-      const Eigen::MatrixXd b = rhs * c;  // evaluated first: SparseLU would redo the product per column
-      c = lu.solve(b);
+      cn.step(c);
       const bool dense = interval <= o.dense_intervals && s % o.save_every == 0;
       const bool output = interval > o.dense_intervals && s == o.substeps;
       if (dense || output) out.middleCols(col, B) = c, col += B;

@@ -3,14 +3,17 @@
 
 #include "common/error.hpp"
 #include "time/bdf_integrator.hpp"
+#include "time/crank_nicolson_block.hpp"
 #include "time/refactorable_lu.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <Eigen/SparseLU>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace aqueous::rom {
@@ -28,28 +31,17 @@ bool OutputAdjoint::matches_times(const std::vector<double>& t) const {
   return true;
 }
 
-OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const ReferenceFlow& flow,
-                                     const std::vector<OutputFunctional>& functionals,
-                                     const std::vector<double>& times_s, const AdjointOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  ops.check();
-  const int n = ops.n_dofs();
+namespace {
+
+/// Z: column j N_t + k = z_j(t_k) / volume_j = M_eff^T psi_j(t_k), by CVODE.
+Eigen::MatrixXd adjoint_states_bdf(const SparseMatrix& Mt, const SparseMatrix& At,
+                                   const std::vector<OutputFunctional>& functionals, const std::vector<double>& times_s,
+                                   const AdjointOptions& options) {
+  const int n = static_cast<int>(Mt.rows());
   const int n_out = static_cast<int>(functionals.size());
   const int n_t = static_cast<int>(times_s.size());
-  if (n_out == 0) throw InputError("output adjoint: no output functionals");
-  if (n_t < 2 || times_s.front() < 0.0) throw InputError("output adjoint: needs at least two output times >= 0");
-  for (int k = 1; k < n_t; ++k)
-    if (!(times_s[k] > times_s[k - 1])) throw InputError("output adjoint: output times must increase strictly");
-  for (const OutputFunctional& f : functionals) {
-    if (f.weights.size() != n) throw InputError("output adjoint: functional '" + f.name + "' has the wrong size");
-    if (!(f.volume_m3 > 0.0)) throw InputError("output adjoint: functional '" + f.name + "' needs a positive volume");
-  }
-
   // M_eff^T psi' + A^T psi = 0 for all outputs at once (one block of n per output):
   // they share the steps and every factorisation.
-  const SparseMatrix Mt = SparseMatrix(ops.effective_mass().transpose());
-  const SparseMatrix At =
-      SparseMatrix(ops.system_matrix(flow.velocity_coefficients, flow.diffusivity_m2_s, flow.form).transpose());
   time::RefactorableLu mass_lu, newton_lu;
   mass_lu.factorize(Mt);
   const Eigen::Index N = static_cast<Eigen::Index>(n) * n_out;
@@ -92,6 +84,81 @@ OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const Refere
   time::BdfIntegrator integrator(sys, 0.0, psi0, bdf);
   if (times_s.front() == 0.0) store(0, psi0);
   for (int k = times_s.front() == 0.0 ? 1 : 0; k < n_t; ++k) store(k, integrator.advance_to(times_s[k]));
+  return Z;
+}
+
+/// The same Z by block Crank-Nicolson (time/crank_nicolson_block.hpp), all functionals at once:
+///   (M_eff^T + h/2 A^T) psi_{k+1} = (M_eff^T - h/2 A^T) psi_k,  h = (t_k - t_{k-1}) / substeps,
+/// the first CN steps replaced by implicit-Euler half steps (Rannacher).
+Eigen::MatrixXd adjoint_states_crank_nicolson(const SparseMatrix& Mt, const SparseMatrix& At,
+                                              const std::vector<OutputFunctional>& functionals,
+                                              const std::vector<double>& times_s, const AdjointOptions& options) {
+  if (options.substeps < 1 || options.smoothing_half_steps < 0 || options.smoothing_half_steps % 2 != 0 ||
+      options.smoothing_half_steps > 2 * options.substeps)
+    throw InputError("output adjoint: Crank-Nicolson needs substeps >= 1 and an even number of smoothing half steps "
+                     "<= 2 substeps, got " + std::to_string(options.substeps) + " and " +
+                     std::to_string(options.smoothing_half_steps));
+  const Eigen::Index n = Mt.rows();
+  const int n_out = static_cast<int>(functionals.size());
+  const int n_t = static_cast<int>(times_s.size());
+  Eigen::MatrixXd W(n, n_out);
+  for (int j = 0; j < n_out; ++j) W.col(j) = functionals[j].weights / functionals[j].volume_m3;
+  Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> mass_lu(Mt);
+  if (mass_lu.info() != Eigen::Success) throw SolverError("output adjoint: the mass matrix is singular");
+  Eigen::MatrixXd psi = mass_lu.solve(W);  // M_eff^T psi(0) = w / volume
+
+  Eigen::MatrixXd Z(n, static_cast<Eigen::Index>(n_out) * n_t);
+  auto store = [&](int k) {
+    const Eigen::MatrixXd z = Mt * psi;
+    for (int j = 0; j < n_out; ++j) Z.col(static_cast<Eigen::Index>(j) * n_t + k) = z.col(j);
+  };
+  double t = 0.0;
+  std::optional<time::BlockCrankNicolson> cn;
+  int half_steps_left = options.smoothing_half_steps;
+  for (int k = 0; k < n_t; ++k) {
+    if (times_s[k] > t) {
+      const double h = (times_s[k] - t) / options.substeps;
+      if (!cn || std::abs(cn->step_size() - h) > 1e-12 * h) cn.emplace(Mt, At, h);
+      for (int s = 0; s < options.substeps; ++s) {
+        if (half_steps_left > 0) {
+          cn->implicit_euler_half_step(psi), cn->implicit_euler_half_step(psi);
+          half_steps_left -= 2;
+        } else {
+          cn->step(psi);
+        }
+      }
+      t = times_s[k];
+    }
+    store(k);
+  }
+  return Z;
+}
+
+}  // namespace
+
+OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const ReferenceFlow& flow,
+                                     const std::vector<OutputFunctional>& functionals,
+                                     const std::vector<double>& times_s, const AdjointOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  ops.check();
+  const int n = ops.n_dofs();
+  const int n_out = static_cast<int>(functionals.size());
+  const int n_t = static_cast<int>(times_s.size());
+  if (n_out == 0) throw InputError("output adjoint: no output functionals");
+  if (n_t < 2 || times_s.front() < 0.0) throw InputError("output adjoint: needs at least two output times >= 0");
+  for (int k = 1; k < n_t; ++k)
+    if (!(times_s[k] > times_s[k - 1])) throw InputError("output adjoint: output times must increase strictly");
+  for (const OutputFunctional& f : functionals) {
+    if (f.weights.size() != n) throw InputError("output adjoint: functional '" + f.name + "' has the wrong size");
+    if (!(f.volume_m3 > 0.0)) throw InputError("output adjoint: functional '" + f.name + "' needs a positive volume");
+  }
+
+  const SparseMatrix Mt = SparseMatrix(ops.effective_mass().transpose());
+  const SparseMatrix At =
+      SparseMatrix(ops.system_matrix(flow.velocity_coefficients, flow.diffusivity_m2_s, flow.form).transpose());
+  const Eigen::MatrixXd Z = options.integrator == AdjointOptions::Integrator::crank_nicolson
+                                ? adjoint_states_crank_nicolson(Mt, At, functionals, times_s, options)
+                                : adjoint_states_bdf(Mt, At, functionals, times_s, options);
 
   // truncated SVD through the Gram matrix Z^T Z (n_out N_t small)
   const Eigen::MatrixXd G = Z.transpose() * Z;
@@ -124,7 +191,10 @@ OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const Refere
     for (int k = 0; k < n_t; ++k) out.truncation(j, k) = residual.col(static_cast<Eigen::Index>(j) * n_t + k).norm();
   out.basis_t = U.transpose();
   out.svd_tolerance = options.svd_tolerance;
-  out.integration_rtol = options.relative_tolerance;
+  if (options.integrator == AdjointOptions::Integrator::crank_nicolson)
+    out.crank_nicolson_substeps = options.substeps;
+  else
+    out.integration_rtol = options.relative_tolerance;
   out.offline_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

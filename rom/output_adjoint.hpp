@@ -41,7 +41,8 @@ struct OutputAdjoint {
   Eigen::MatrixXd coefficients;     ///< C (r_d x n_out N_t), column j N_t + k
   Eigen::MatrixXd truncation;       ///< rho (n_out x N_t)
   double svd_tolerance = 0.0;       ///< relative energy tolerance of the truncation
-  double integration_rtol = 0.0;    ///< CVODE rtol of the adjoint runs
+  double integration_rtol = 0.0;    ///< CVODE rtol of the adjoint runs (integrator bdf)
+  int crank_nicolson_substeps = 0;  ///< > 0: Crank-Nicolson steps per output interval instead of CVODE
   double offline_s = 0.0;           ///< wall time of compute_output_adjoint
 
   bool empty() const { return names.empty(); }
@@ -54,6 +55,16 @@ struct OutputAdjoint {
 };
 
 struct AdjointOptions {
+  /// bdf: CVODE on the stacked adjoints (variable order and step, error control: for the
+  /// output adjoint, a few functionals over the whole horizon). crank_nicolson: fixed
+  /// steps on all functionals as one block with one LU and a Rannacher start (for the
+  /// handover: hundreds of functionals over one output interval, where CVODE's stacked
+  /// system of n x hundreds costs 30x more). Its time error is not controlled: docs/rom.md
+  /// measures it against bdf.
+  enum class Integrator { bdf, crank_nicolson };
+  Integrator integrator = Integrator::bdf;
+  int substeps = 64;                 ///< crank_nicolson: steps per output interval
+  int smoothing_half_steps = 4;      ///< crank_nicolson: implicit-Euler half steps first (even)
   double relative_tolerance = 1e-7;  ///< CVODE rtol (the full order's default is 1e-5)
   double absolute_tolerance = 1e-10; ///< relative to max |psi_j(0)|
   int max_order = 4;

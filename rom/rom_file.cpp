@@ -56,6 +56,7 @@ void write_adjoint(io::Hdf5Writer& out, const std::string& dg, const OutputAdjoi
   attr_doubles(out, dg, "reference_velocity_coefficients", d.flow.velocity_coefficients);
   out.set_attribute(dg, "svd_tolerance", d.svd_tolerance);
   out.set_attribute(dg, "integration_rtol", d.integration_rtol);
+  out.set_attribute(dg, "crank_nicolson_substeps", d.crank_nicolson_substeps);
   out.set_attribute(dg, "offline_s", d.offline_s);
   write_vector(out, dg + "/volumes_m3", Eigen::Map<const Eigen::VectorXd>(d.volumes_m3.data(), static_cast<Eigen::Index>(d.volumes_m3.size())));
   write_vector(out, dg + "/times_s", Eigen::Map<const Eigen::VectorXd>(d.times_s.data(), static_cast<Eigen::Index>(d.times_s.size())));
@@ -155,6 +156,8 @@ OutputAdjoint read_adjoint(const io::Hdf5Reader& in, const std::string& dg, int 
   d.flow.velocity_coefficients = read_attr_doubles(in, dg, "reference_velocity_coefficients", -1);
   d.svd_tolerance = in.attribute_double(dg, "svd_tolerance");
   d.integration_rtol = in.attribute_double(dg, "integration_rtol");
+  if (in.has_attribute(dg, "crank_nicolson_substeps"))
+    d.crank_nicolson_substeps = static_cast<int>(in.attribute_int64(dg, "crank_nicolson_substeps"));
   d.offline_s = in.attribute_double(dg, "offline_s");
   const int n_out = static_cast<int>(d.names.size());
   const Eigen::VectorXd vol = read_vector(in, dg + "/volumes_m3", n_out);
@@ -344,7 +347,8 @@ nlohmann::json rom_info(const ReducedModel& model) {
                       {"source_interpolation_relative", m.estimator.source_interpolation_relative}};
     r["field_enrichment"] = !m.enrichment.empty();
     if (!m.handover.empty())
-      r["handover"] = {{"time_s", m.handover.times_s.back()}, {"rank", m.handover.rank()}, {"offline_s", m.handover.offline_s}};
+      r["handover"] = {{"time_s", m.handover.times_s.back()}, {"rank", m.handover.rank()}, {"offline_s", m.handover.offline_s},
+                       {"crank_nicolson_substeps", m.handover.crank_nicolson_substeps}};
     if (!m.dual.empty())
       r["output_adjoint"] = {{"outputs", m.dual.names}, {"rank", m.dual.rank()}, {"n_times", m.dual.n_times()},
                              {"t_end_s", m.dual.times_s.back()}, {"svd_tolerance", m.dual.svd_tolerance},

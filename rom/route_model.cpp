@@ -570,8 +570,15 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   if ((q.estimate && fc.has_residual) || q.keep_states) {
-    A = res.enriched ? enr.phi_coefficients : Eigen::MatrixXd(fc.propagator->coordinate_map() * zeta);
-    if (res.handover) A.rightCols(N - 1) = fc.propagator->coordinate_map() * zeta_h;
+    if (res.enriched) {
+      A = enr.phi_coefficients;
+    } else if (res.handover) {
+      A.resize(m.rank(), N);
+      A.col(0) = fc.propagator->coordinate_map() * zeta.col(0);
+      A.rightCols(N - 1) = fc.propagator->coordinate_map() * zeta_h;
+    } else {
+      A = fc.propagator->coordinate_map() * zeta;
+    }
     double norm2 = 0.0;
     for (Eigen::Index n = 0; n < N; ++n)
       norm2 += w[n] * (res.enriched ? enr.norm_squared(n)
@@ -583,24 +590,31 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     const EstimatorData& e = m.estimator;
     Eigen::VectorXd km = Eigen::VectorXd::Zero(N);
     for (Eigen::Index n = 0; n < N; ++n) km(n) = releases.empty() ? 0.0 : rate * q.dose * std::exp(-rate * t[n]);
-    Eigen::VectorXd rho = res.enriched ? enr.residual_bound : fc.residual.norms(zeta, km, weights);
-    res.residual_norm.assign(rho.data(), rho.data() + N);
+    // with a handover, Phi a0's trajectory holds for [t_0, t_1] only: its residual is needed there only
+    const Eigen::Index n_a0 = res.handover ? 2 : N;
+    const std::vector<double> t_a0(t.begin(), t.begin() + n_a0);
+    Eigen::VectorXd rho = res.enriched ? enr.residual_bound
+                                       : fc.residual.norms(zeta.leftCols(n_a0), km.head(n_a0), weights);
+    res.residual_norm.assign(rho.data(), rho.data() + n_a0);
     if (m.route == Route::implant) rho += source_interpolation_error(e, m.source_angles_deg, q.location_deg) * km;
-    // each estimator has its own leave-one-out calibration (route_model.hpp leave_one_out)
-    const double cal = res.enriched ? e.enriched_calibration : e.calibration;
-    // the calibration sharpens the field estimate only; the output bounds below use the
-    // uncalibrated Delta (a calibrated one fell below the lens CV error, docs/rom.md)
-    const Eigen::VectorXd delta = propagate_error(t, rho, fc.gamma, res.initial_error);
-    Eigen::VectorXd field_delta = cal * delta;
+    // the uncalibrated Delta of the field shown; the calibration sharpens the field estimate
+    // only, the output bounds below use Delta (a calibrated one fell below the lens CV error, docs/rom.md)
+    Eigen::VectorXd delta = propagate_error(t_a0, rho, fc.gamma, res.initial_error);
     if (res.handover) {
       // e(t_1) = c(t_1) - Phi a(t_1): at most the error of Phi a0's trajectory at t_1 (the M-projection
       // is the best approximation) plus the adjoint's truncation; then propagated with the handover
       // trajectory's own residual
       const Eigen::VectorXd rho_h = fc.residual.norms(zeta_h, Eigen::VectorXd::Zero(N - 1), weights);
       const Eigen::VectorXd delta_h = propagate_error(t_from_1, rho_h, fc.gamma, delta(1) + a1_bound);
-      field_delta.tail(N - 1) = cal * delta_h;
-      for (Eigen::Index n = 1; n < N; ++n) res.residual_norm[static_cast<std::size_t>(n)] = rho_h(n - 1);
+      const double rho0 = rho(0), delta0 = delta(0);
+      rho.resize(N), delta.resize(N);
+      rho(0) = rho0, rho.tail(N - 1) = rho_h;
+      delta(0) = delta0, delta.tail(N - 1) = delta_h;
+      res.residual_norm.assign(rho.data(), rho.data() + N);
     }
+    // each estimator has its own leave-one-out calibration (route_model.hpp leave_one_out)
+    const double cal = res.enriched ? e.enriched_calibration : e.calibration;
+    Eigen::VectorXd field_delta = cal * delta;
     if (res.exact_initial) field_delta(0) = 0.0;
     res.stability_s = fc.gamma;
     res.field_error.assign(field_delta.data(), field_delta.data() + N);

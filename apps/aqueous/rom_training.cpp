@@ -248,7 +248,11 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
         for (int i = 0; i < rm.rank(); ++i)
           phi.push_back({"phi" + std::to_string(i), Eigen::VectorXd(fo.ops.mass * rm.basis.col(i)), 1.0});
         log("train injection: adjoint of the " + std::to_string(rm.rank()) + " basis coefficients over the first output interval");
-        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[0], t[1]});
+        // Crank-Nicolson block (one LU, all r functionals): CVODE on the stacked n x r system
+        // did not finish in 35 min on coarse at r = 412 (docs/rom.md)
+        rom::AdjointOptions handover_options;
+        handover_options.integrator = rom::AdjointOptions::Integrator::crank_nicolson;
+        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[0], t[1]}, handover_options);
         std::snprintf(msg, sizeof msg, "train injection: handover adjoint rank %d of %d states, %.1f s", rm.handover.rank(),
                       2 * rm.rank(), rm.handover.offline_s);
         log(msg);

@@ -214,6 +214,39 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
   }
 }
 
+TEST(RomOutputAdjoint, CrankNicolsonBlockMatchesCvodeWithSecondOrder) {
+  // the handover's integrator (rom_training.cpp): all functionals as one block, fixed steps
+  const BoxInjection s;
+  const std::vector<rom::OutputFunctional> f = s.functionals();
+  rom::AdjointOptions bdf, cn16, cn32;
+  bdf.relative_tolerance = 1e-11;
+  bdf.absolute_tolerance = 1e-14;
+  bdf.svd_tolerance = cn16.svd_tolerance = cn32.svd_tolerance = 1e-15;
+  cn16.integrator = cn32.integrator = rom::AdjointOptions::Integrator::crank_nicolson;
+  cn16.substeps = 16;
+  cn32.substeps = 32;
+  const rom::OutputAdjoint a = rom::compute_output_adjoint(s.ops, s.flow, f, s.times, bdf);
+  const rom::OutputAdjoint b16 = rom::compute_output_adjoint(s.ops, s.flow, f, s.times, cn16);
+  const rom::OutputAdjoint b32 = rom::compute_output_adjoint(s.ops, s.flow, f, s.times, cn32);
+  EXPECT_EQ(b32.crank_nicolson_substeps, 32);
+  EXPECT_EQ(a.crank_nicolson_substeps, 0);
+  const rom::InjectionProjector proj(s.mesh, s.ops.mass, Eigen::MatrixXd::Zero(s.ops.n_dofs(), 1), kRadius);
+  const rom::InjectionProjector::Result ic = proj.project(Eigen::Vector3d(0.3, 0.6, 0.45), kDose);
+  const Eigen::MatrixXd y = rom::evaluate_output_adjoint(a, ic.dofs, ic.values).value;
+  const Eigen::MatrixXd e16 = rom::evaluate_output_adjoint(b16, ic.dofs, ic.values).value - y;
+  const Eigen::MatrixXd e32 = rom::evaluate_output_adjoint(b32, ic.dofs, ic.values).value - y;
+  const double scale = y.cwiseAbs().maxCoeff();
+  const double order = std::log2(e16.cwiseAbs().maxCoeff() / e32.cwiseAbs().maxCoeff());
+  std::printf("CN block adjoint vs CVODE (rtol 1e-11): max error / max output %.2e (16 substeps), %.2e (32), order %.2f\n",
+              e16.cwiseAbs().maxCoeff() / scale, e32.cwiseAbs().maxCoeff() / scale, order);
+  EXPECT_LT(e32.col(0).cwiseAbs().maxCoeff(), 1e-12 * scale);  // t = 0 has no time error
+  EXPECT_LT(e32.cwiseAbs().maxCoeff(), 1e-3 * scale);
+  EXPECT_GT(order, 1.8);
+  EXPECT_LT(order, 2.3);
+  cn16.smoothing_half_steps = 3;
+  EXPECT_THROW(rom::compute_output_adjoint(s.ops, s.flow, f, s.times, cn16), InputError);
+}
+
 TEST(RomOutputAdjoint, RefusesBadInput) {
   const BoxInjection s;
   std::vector<rom::OutputFunctional> f = s.functionals();
