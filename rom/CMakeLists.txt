@@ -10,6 +10,7 @@ add_library(aqueous_rom STATIC
   transport_adapter.cpp
   reduced_operators.cpp
   lti_solver.cpp
+  modal_truncation.cpp
   sources.cpp
   error_estimator.cpp
   output_adjoint.cpp

@@ -1,6 +1,8 @@
 // Offline-online residual estimator (see error_estimator.hpp). Spectra stays here.
 #include "rom/error_estimator.hpp"
 
+#include "rom/modal_truncation.hpp"
+
 #include "common/error.hpp"
 #include "la/sparse_solver.hpp"
 #include "rom/sources.hpp"
@@ -188,6 +190,8 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
   L_.resize(Pz.rows(), static_cast<Eigen::Index>(keep.size()));
   for (std::size_t j = 0; j < keep.size(); ++j)
     L_.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(keep[j]) * std::sqrt(eig.eigenvalues()(keep[j]));
+  Lt_ = L_.transpose();
+  Lt_column_norms_ = L_.rowwise().norm();
   if (Ns > 0) {
     const Eigen::MatrixXd Beta = Mr_inv * source_reduced;  // r x Ns
     F_ = (GE1.topRows(Ns) - Beta.transpose() * GE1.middleRows(m0, r)) * map;
@@ -197,10 +201,11 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
   }
 }
 
-Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& km,
-                                    const Eigen::VectorXd& l) const {
+Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& km, const Eigen::VectorXd& l,
+                                    double truncation) const {
   const Eigen::Index N = zeta.cols();
-  const Eigen::MatrixXd LZ = L_.transpose() * zeta;
+  // r = r_kept + r_dropped with ||r_dropped|| <= tail (modal_truncation.hpp): ||r|| <= ||r_kept|| + tail
+  const TruncatedProduct LZ = truncated_product(Lt_, Lt_column_norms_, zeta, truncation);
   Eigen::VectorXd out(N);
   double sigma = 0.0;
   Eigen::VectorXd f;
@@ -209,9 +214,10 @@ Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::Ve
     f = F_.transpose() * l;
   }
   for (Eigen::Index n = 0; n < N; ++n) {
-    double s = LZ.col(n).squaredNorm();
-    if (f.size() > 0) s += km(n) * (km(n) * sigma + 2.0 * f.dot(zeta.col(n)));
-    out(n) = std::sqrt(std::max(0.0, s));
+    double s = LZ.value.col(n).squaredNorm();
+    const Eigen::Index k = LZ.prefix(n);
+    if (f.size() > 0) s += km(n) * (km(n) * sigma + 2.0 * f.head(k).dot(zeta.col(n).head(k)));
+    out(n) = std::sqrt(std::max(0.0, s)) + LZ.tail(n);
   }
   return out;
 }

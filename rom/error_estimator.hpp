@@ -107,10 +107,15 @@ public:
                const Eigen::MatrixXd& mass_inverse, const Eigen::MatrixXd& source_reduced,
                const Eigen::MatrixXd& map);
   /// ||r(t_n)||_{X^-1} for zeta (r x N), k m(t_n) (N) and source weights l (N_s; empty without source).
-  Eigen::VectorXd norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& release_rate, const Eigen::VectorXd& weights) const;
+  /// Coordinates whose share of a column is below `truncation` (relative) are skipped and
+  /// their bound added (modal_truncation.hpp): the result stays an upper bound.
+  Eigen::VectorXd norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& release_rate, const Eigen::VectorXd& weights,
+                        double truncation = 1e-8) const;
 
 private:
   Eigen::MatrixXd L_;  ///< E1^T G E1 in zeta coordinates = L L^T (numerical rank)
+  Eigen::MatrixXd Lt_;               ///< L^T, contiguous
+  Eigen::VectorXd Lt_column_norms_;  ///< ||L^T e_i||
   Eigen::MatrixXd F_;  ///< N_s x r
   Eigen::MatrixXd S_;  ///< N_s x N_s
 };

@@ -7,9 +7,11 @@
 #include <Eigen/LU>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <map>
+#include <numeric>
 #include <string>
 
 namespace aqueous::rom {
@@ -28,6 +30,7 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
   mass_inverse_ = lu.inverse();
   B_ = mass_inverse_ * stiffness_;
   map_ = Eigen::MatrixXd::Identity(r, r);
+  map_column_norms_ = Eigen::VectorXd::Ones(r);
 
   Eigen::EigenSolver<Eigen::MatrixXd> es(B_, true);
   if (es.info() != Eigen::Success) return;  // fallback path
@@ -40,7 +43,12 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
   // representatives: real eigenvalues, and the member with Im > 0 of each pair
   int col = 0, n_pos = 0, n_neg = 0;
   Eigen::MatrixXd VR(r, r);
-  for (Eigen::Index j = 0; j < r; ++j) {
+  // slowest mode first: a decaying trajectory then lives in a leading block of zeta (modal_truncation.hpp)
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(r));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return lambda_(a).real() < lambda_(b).real(); });
+  for (Eigen::Index j : order) {
     const double im = lambda_(j).imag();
     if (im < 0.0) {
       ++n_neg;
@@ -66,6 +74,7 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
   }
   V_inverse_ = vlu.inverse();
   map_ = VR;
+  map_column_norms_ = map_.colwise().norm().transpose();
   modal_ = true;
 }
 

@@ -11,7 +11,8 @@
 // evaluated with the series of phi_1 when |(lambda - k) t| < 1e-3, so a release
 // rate equal or close to an eigenvalue (resonance) costs no accuracy. Conjugate
 // pairs are carried once, in real coordinates zeta (a = V_R zeta, V_R real r x r),
-// so outputs w.a = (V_R^T w).zeta and the estimator's quadratic forms are real.
+// so outputs w.a = (V_R^T w).zeta and the estimator's quadratic forms are real. The modes
+// are ordered by Re lambda, slowest first (rom/modal_truncation.hpp uses it).
 //
 // Fallback. If V is ill-conditioned (cond > max_condition, a strongly non-normal
 // B) the augmented homogeneous system y = [a; m], y' = G y,
@@ -51,6 +52,8 @@ public:
   const Eigen::VectorXcd& eigenvalues() const { return lambda_; }
   /// V_R: a = V_R zeta (identity on the fallback path).
   const Eigen::MatrixXd& coordinate_map() const { return map_; }
+  /// ||V_R e_i||_2 per coordinate.
+  const Eigen::VectorXd& coordinate_map_column_norms() const { return map_column_norms_; }
   /// M_r^-1 A_r.
   const Eigen::MatrixXd& rate_matrix() const { return B_; }
 
@@ -84,6 +87,7 @@ private:
   std::vector<bool> rep_complex_;
   Eigen::MatrixXcd V_inverse_;
   Eigen::MatrixXd map_;
+  Eigen::VectorXd map_column_norms_;
 };
 
 }  // namespace aqueous::rom

@@ -1,6 +1,8 @@
 // Offline construction and online evaluation of one route's reduced model (see route_model.hpp).
 #include "rom/route_model.hpp"
 
+#include "rom/modal_truncation.hpp"
+
 #include "common/error.hpp"
 #include "la/sparse_solver.hpp"
 
@@ -570,14 +572,18 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   if ((q.estimate && fc.has_residual) || q.keep_states) {
+    // a = V_R zeta, skipping the modes decayed below 1e-12 of a column (modal_truncation.hpp)
+    const auto states = [&](const Eigen::MatrixXd& z) {
+      return truncated_product(fc.propagator->coordinate_map(), fc.propagator->coordinate_map_column_norms(), z, 1e-12).value;
+    };
     if (res.enriched) {
       A = enr.phi_coefficients;
     } else if (res.handover) {
       A.resize(m.rank(), N);
       A.col(0) = fc.propagator->coordinate_map() * zeta.col(0);
-      A.rightCols(N - 1) = fc.propagator->coordinate_map() * zeta_h;
+      A.rightCols(N - 1) = states(zeta_h);
     } else {
-      A = fc.propagator->coordinate_map() * zeta;
+      A = states(zeta);
     }
     double norm2 = 0.0;
     for (Eigen::Index n = 0; n < N; ++n)

@@ -1,0 +1,52 @@
+// Products with a reduced trajectory that skip decayed modes (see modal_truncation.hpp).
+#include "rom/modal_truncation.hpp"
+
+#include "common/error.hpp"
+
+#include <algorithm>
+
+namespace aqueous::rom {
+
+TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::VectorXd& column_norms,
+                                   const Eigen::MatrixXd& zeta, double tolerance) {
+  const Eigen::Index r = zeta.rows(), N = zeta.cols();
+  if (P.cols() != r || column_norms.size() != r)
+    throw InputError("truncated product: P, its column norms and zeta differ in size");
+  if (!(tolerance >= 0.0)) throw InputError("truncated product: tolerance must be >= 0");
+  TruncatedProduct out;
+  out.value.resize(P.rows(), N);
+  out.tail = Eigen::VectorXd::Zero(N);
+  out.prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
+  if (tolerance > 0.0) {
+    for (Eigen::Index n = 0; n < N; ++n) {
+      const Eigen::VectorXd c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);
+      const double allowed = tolerance * c.sum();
+      Eigen::Index k = r;
+      double tail = 0.0;
+      while (k > 0 && tail + c(k - 1) <= allowed) tail += c(--k);
+      out.prefix(n) = static_cast<int>(k);
+      out.tail(n) = tail;
+    }
+  }
+  // chunks of consecutive columns with prefixes within 20 % of the chunk's largest
+  for (Eigen::Index n0 = 0; n0 < N;) {
+    Eigen::Index n1 = n0 + 1;
+    int k = out.prefix(n0);
+    while (n1 < N) {
+      const int kn = out.prefix(n1);
+      const int kmax = std::max(k, kn), kmin = std::min(out.prefix.segment(n0, n1 - n0).minCoeff(), kn);
+      if (kmin < 0.8 * kmax) break;
+      k = kmax, ++n1;
+    }
+    for (Eigen::Index n = n0; n < n1; ++n)  // the tail beyond the chunk's prefix (<= the column's own)
+      out.prefix(n) = k, out.tail(n) = zeta.col(n).tail(r - k).cwiseAbs().dot(column_norms.tail(r - k));
+    if (k > 0)
+      out.value.middleCols(n0, n1 - n0).noalias() = P.leftCols(k) * zeta.block(0, n0, k, n1 - n0);
+    else
+      out.value.middleCols(n0, n1 - n0).setZero();
+    n0 = n1;
+  }
+  return out;
+}
+
+}  // namespace aqueous::rom

@@ -1,0 +1,30 @@
+#pragma once
+// Products P zeta(t_n) with a reduced trajectory that skip the modes which have decayed.
+//
+// The coordinates zeta of the modal path run from the slowest mode to the fastest
+// (lti_solver.hpp), so after the first output times an injection's trajectory lives in a
+// leading block of them: the bolus-transient modes decay within a few output intervals.
+// Per column n the product uses the shortest prefix k_n with
+//   tail_n = sum_{i >= k_n} |zeta_in| ||P e_i||_2 <= tolerance * sum_i |zeta_in| ||P e_i||_2,
+// and tail_n bounds ||P zeta_n - P_{:,<k_n} zeta_{<k_n,n}||_2 (triangle inequality), so a
+// caller that needs a bound adds it (ResidualForm::norms). Neighbouring columns whose
+// prefixes differ little share one matrix product (a matrix-vector product per column
+// would be slower than the full product).
+#include <Eigen/Core>
+
+namespace aqueous::rom {
+
+struct TruncatedProduct {
+  Eigen::MatrixXd value;   ///< P zeta with the tail of each column dropped (m x N)
+  Eigen::VectorXd tail;    ///< bound of the dropped part's 2-norm, per column
+  Eigen::VectorXi prefix;  ///< k_n, the coordinates used per column
+};
+
+/// @param[in] P             m x r
+/// @param[in] column_norms  ||P e_i||_2 (r)
+/// @param[in] zeta          r x N
+/// @param[in] tolerance     relative tail (0: the full product, every column)
+TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::VectorXd& column_norms,
+                                   const Eigen::MatrixXd& zeta, double tolerance);
+
+}  // namespace aqueous::rom
