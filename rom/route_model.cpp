@@ -231,6 +231,7 @@ RouteModel train_on_runs(const SnapshotStore& store, const std::vector<int>& run
   if (build.reference.velocity_coefficients.size() == 0) {
     build.reference.velocity_coefficients = first.velocity_coefficients;
     build.reference.diffusivity_m2_s = first.diffusivity_m2_s;
+    build.reference.form = first.form;
   }
   RouteSources sources = sources_in;
   if (route == Route::implant && sources.implant_grid.cols() == 0) precompute_implant_sources(sources);

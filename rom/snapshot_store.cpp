@@ -64,6 +64,9 @@ void SnapshotStore::add(const std::filesystem::path& path) {
     run.dose = require_attribute(in, "dose_mol");
     run.diffusivity_m2_s = require_attribute(in, "diffusivity_m2_s");
     run.t_char_s = require_attribute(in, "t_char_s");
+    // written by every `aqueous transport`; files without it predate the attribute (conservative)
+    if (in.has_attribute("/", "advection_form"))
+      run.form = advection_form_from_string(in.attribute_string("/", "advection_form"), file + ": advection_form");
     if (!(run.dose > 0.0)) throw_file_error(in, "/", "dose_mol must be positive");
     if (!in.has_attribute("/", "velocity_coefficients"))
       throw_file_error(in, "/", "missing attribute 'velocity_coefficients'");
@@ -128,6 +131,10 @@ void SnapshotStore::add(const std::filesystem::path& path) {
       if (!same_matrix(mass, mass_))
         throw InputError(file + ": mass matrix differs from that of " + runs_.front().path.string() +
                          " (same mesh, other discretisation?)");
+      if (run.form != runs_.front().form)
+        throw InputError(file + ": advection_form " + std::string(to_string(run.form)) + " differs from " +
+                         std::string(to_string(runs_.front().form)) + " of " + runs_.front().path.string() +
+                         " (one reduced operator per form)");
     }
     runs_.push_back(std::move(run));
   } catch (const InputError& e) {

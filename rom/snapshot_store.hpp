@@ -6,7 +6,8 @@
 // File contract (root attributes and datasets; concentration in mol/m^3):
 //   /  format="aqueous-fields", kind="transport-snapshots", mesh_checksum, route,
 //      timescale_s (0 for injection), location_deg (implant), location_m [3] (injection),
-//      dose_mol, diffusivity_m2_s, velocity_coefficients [4], t_char_s
+//      dose_mol, diffusivity_m2_s, velocity_coefficients [4], t_char_s,
+//      advection_form ("conservative" | "advective"; conservative if absent)
 //   /times [K]; /fields/concentration/<k> [n], k = 0..K-1 (group attribute n_steps)
 //   /operators/mass/{outer, inner} int64, /operators/mass/values float64: Eigen
 //      column-major compressed storage of M, group attribute n
@@ -40,6 +41,7 @@ struct SnapshotRun {
   bool has_location_m = false;
   double dose = 0.0;                         ///< dose_mol
   double diffusivity_m2_s = 0.0;
+  AdvectionForm form = AdvectionForm::conservative;  ///< of eq. (4)'s advection term
   Eigen::VectorXd velocity_coefficients;
   double t_char_s = 0.0;
   std::vector<double> times_s;

@@ -74,7 +74,7 @@ Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::R
     for (std::size_t m = 0; m < r.dofs.size(); ++m) c0(r.dofs[m], b) = r.values(static_cast<Eigen::Index>(m));
     ++b;
   }
-  rom::ReferenceFlow flow{first.velocity_coefficients, first.diffusivity_m2_s, rom::AdvectionForm::conservative};
+  rom::ReferenceFlow flow{first.velocity_coefficients, first.diffusivity_m2_s, first.form};
   if (first.times_s.size() < 2) throw InputError("train: the injection runs need at least two output times");
   const Eigen::MatrixXd states = rom::bolus_transients(fo.ops, flow, c0, first.times_s[1] - first.times_s[0]);
   rom::PodOptions po;

@@ -66,6 +66,7 @@ std::filesystem::path write_snapshot_file(const std::filesystem::path& dir, cons
                   std::span<const double>(run.velocity_coefficients.data(),
                                           static_cast<std::size_t>(run.velocity_coefficients.size())));
   h.set_attribute("/", "t_char_s", run.t_char_s);
+  if (!run.advection_form.empty()) h.set_attribute("/", "advection_form", run.advection_form);
   rom::write_sparse(h, "/operators/mass", mass);
   out.commit();
   return dir / (name + ".h5");

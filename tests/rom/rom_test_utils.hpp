@@ -41,6 +41,7 @@ struct SyntheticRun {
   double diffusivity_m2_s = 0.01;
   Eigen::VectorXd velocity_coefficients = Eigen::VectorXd::Ones(1);
   double t_char_s = 1.0;
+  std::string advection_form;  ///< written when not empty
 };
 
 /// Writes <dir>/<name>.h5 (mesh, concentration series, mass matrix, attributes).

@@ -121,6 +121,22 @@ TEST(RomSnapshotStore, ReadsRunsAndRejectsAnotherMesh) {
     EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos);
   }
   EXPECT_EQ(store.n_runs(), 2);
+  // another advection form: refused (the reduced operators hold one form); absent = conservative
+  EXPECT_EQ(store.run(0).form, rom::AdvectionForm::conservative);
+  run.advection_form = "advective";
+  const auto e = test::write_snapshot_file(dir, "advective", box.mesh, M, run, times, C);
+  try {
+    store.add(e);
+    FAIL() << "a snapshot file of another advection form was accepted";
+  } catch (const InputError& err) {
+    std::printf("another form: %s\n", err.what());
+    EXPECT_NE(std::string(err.what()).find("advection_form advective"), std::string::npos);
+  }
+  rom::SnapshotStore advective;
+  advective.add(e);
+  EXPECT_EQ(advective.run(0).form, rom::AdvectionForm::advective);
+  run.advection_form.clear();
+  EXPECT_EQ(store.n_runs(), 2);
   // a file that is not HDF5, and a missing one
   {
     std::ofstream junk(dir / "junk.h5");
