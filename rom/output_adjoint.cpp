@@ -145,7 +145,7 @@ OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const Refere
   const int n_out = static_cast<int>(functionals.size());
   const int n_t = static_cast<int>(times_s.size());
   if (n_out == 0) throw InputError("output adjoint: no output functionals");
-  if (n_t < 2 || times_s.front() < 0.0) throw InputError("output adjoint: needs at least two output times >= 0");
+  if (n_t < 1 || times_s.front() < 0.0) throw InputError("output adjoint: needs output times >= 0");
   for (int k = 1; k < n_t; ++k)
     if (!(times_s[k] > times_s[k - 1])) throw InputError("output adjoint: output times must increase strictly");
   for (const OutputFunctional& f : functionals) {

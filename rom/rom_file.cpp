@@ -167,7 +167,7 @@ OutputAdjoint read_adjoint(const io::Hdf5Reader& in, const std::string& dg, int 
   d.basis_t = read_dense(in, dg + "/basis_t", -1, n);
   d.coefficients = read_dense(in, dg + "/coefficients", static_cast<int>(d.basis_t.rows()), n_out * d.n_times());
   d.truncation = read_dense(in, dg + "/truncation", n_out, d.n_times());
-  if (n_out == 0 || d.n_times() < 2) throw_file_error(in, dg, "empty output adjoint");
+  if (n_out == 0 || d.n_times() < 1) throw_file_error(in, dg, "empty output adjoint");
   return d;
 }
 

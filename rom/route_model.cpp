@@ -551,8 +551,9 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   if (q.handover_coefficients && q.handover_coefficients->size() != m.rank())
     throw InputError("query: handover coefficients of size " + std::to_string(q.handover_coefficients->size()) +
                      " for rank " + std::to_string(m.rank()));
-  const bool adjoint_handover = !m.handover.empty() && m.handover.n_times() == 2 && N >= 2 &&
-                                std::abs(m.handover.times_s[1] - t[1]) <= 1e-9 * t[1] &&
+  // the handover time is the adjoint's last (files before 2026-12-18 also hold t_0 = 0)
+  const bool adjoint_handover = !m.handover.empty() && N >= 2 &&
+                                std::abs(m.handover.times_s.back() - t[1]) <= 1e-9 * t[1] &&
                                 static_cast<int>(m.handover.names.size()) == m.rank();
   if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover)) {
     Eigen::VectorXd a1;
@@ -560,8 +561,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       a1 = *q.handover_coefficients;
     } else {
       const AdjointOutputs h = evaluate_output_adjoint(m.handover, ic.dofs, ic.values);
-      a1 = h.value.col(1);
-      a1_bound = h.bound.col(1).norm();
+      a1 = h.value.rightCols(1);
+      a1_bound = h.bound.rightCols(1).norm();
     }
     t_from_1.assign(t.begin() + 1, t.end());
     for (double& s : t_from_1) s -= t[1];

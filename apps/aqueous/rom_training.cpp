@@ -252,9 +252,9 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
         // did not finish in 35 min on coarse at r = 412 (docs/rom.md)
         rom::AdjointOptions handover_options;
         handover_options.integrator = rom::AdjointOptions::Integrator::crank_nicolson;
-        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[0], t[1]}, handover_options);
+        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[1]}, handover_options);
         std::snprintf(msg, sizeof msg, "train injection: handover adjoint rank %d of %d states, %.1f s", rm.handover.rank(),
-                      2 * rm.rank(), rm.handover.offline_s);
+                      rm.rank(), rm.handover.offline_s);
         log(msg);
         adjoint_json["handover"] = {{"rank", rm.handover.rank()}, {"offline_s", rm.handover.offline_s},
                                     {"max_truncation", rm.handover.truncation.maxCoeff()}};

@@ -304,9 +304,9 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
   std::vector<rom::OutputFunctional> phi;
   for (int i = 0; i < handover.rank(); ++i)
     phi.push_back({"phi" + std::to_string(i), Eigen::VectorXd(b.ops.mass * handover.basis.col(i)), 1.0});
-  rom::AdjointOptions ao;
-  ao.relative_tolerance = 1e-9;
-  handover.handover = rom::compute_output_adjoint(b.ops, flow, phi, {t[0], t[1]}, ao);
+  rom::AdjointOptions ao;  // as train does: one Crank-Nicolson block over [0, t_1]
+  ao.integrator = rom::AdjointOptions::Integrator::crank_nicolson;
+  handover.handover = rom::compute_output_adjoint(b.ops, flow, phi, {t[1]}, ao);
   rom::RouteEvaluator ev_plain(plain, &b.mesh, &b.ops.mass), ev_enriched(enriched, &b.mesh, &b.ops.mass),
       ev_handover(handover, &b.mesh, &b.ops.mass);
   for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.4, 0.5, 0.5), Eigen::Vector3d(0.6, 0.35, 0.45)}) {
