@@ -72,7 +72,15 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
     rep_complex_.clear();
     return;
   }
-  V_inverse_ = vlu.inverse();
+  // the rows of V^-1 of the representatives, as real and imaginary parts: z = V^-1 a of a
+  // real a costs 2 r n_rep real flops instead of a complex r x r product
+  const Eigen::MatrixXcd V_inverse = vlu.inverse();
+  inverse_re_.resize(static_cast<Eigen::Index>(rep_.size()), r);
+  inverse_im_.resize(static_cast<Eigen::Index>(rep_.size()), r);
+  for (std::size_t m = 0; m < rep_.size(); ++m) {
+    inverse_re_.row(static_cast<Eigen::Index>(m)) = V_inverse.row(rep_[m]).real();
+    inverse_im_.row(static_cast<Eigen::Index>(m)) = V_inverse.row(rep_[m]).imag();
+  }
   map_ = VR;
   map_column_norms_ = map_.colwise().norm().transpose();
   modal_ = true;
@@ -92,10 +100,17 @@ Eigen::MatrixXd LtiPropagator::coordinates(const Eigen::VectorXd& a0, const std:
 Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, const std::vector<ReducedRelease>& releases,
                                                  const std::vector<double>& times) const {
   const Eigen::Index r = rank();
-  const Eigen::VectorXcd z0 = V_inverse_ * a0.cast<cd>();
+  // modal coordinates of the representatives (index m, not the eigenvalue index)
+  auto modal = [&](const Eigen::VectorXd& v) {
+    const Eigen::VectorXd re = inverse_re_ * v, im = inverse_im_ * v;
+    Eigen::VectorXcd z(re.size());
+    for (Eigen::Index m = 0; m < re.size(); ++m) z(m) = cd(re(m), im(m));
+    return z;
+  };
+  const Eigen::VectorXcd z0 = modal(a0);
   std::vector<Eigen::VectorXcd> g;
   for (const ReducedRelease& rel : releases)
-    g.push_back(V_inverse_ * (rel.rate_1_s * rel.initial_mass * (mass_inverse_ * rel.load)).cast<cd>());
+    g.push_back(modal(rel.rate_1_s * rel.initial_mass * (mass_inverse_ * rel.load)));
   const std::size_t N = times.size();
   Eigen::MatrixXd zeta(r, static_cast<Eigen::Index>(N));
   // uniform steps (the usual output grid): e^{-lambda t_n} by recurrence, one exponential per mode
@@ -118,7 +133,7 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
     for (std::size_t n = 0; n < N; ++n) {
       const double t = times[n];
       if (n > 0) decay = uniform ? decay * step : std::exp(-lam * t);
-      cd z = decay * z0(j);
+      cd z = decay * z0(static_cast<Eigen::Index>(m));
       for (std::size_t k = 0; k < releases.size(); ++k) {
         const double kr = releases[k].rate_1_s;
         const cd hk = lam - kr;
@@ -127,7 +142,7 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
         const double e = ekt[k][n];
         const cd E = std::abs(x) < 1e-3 ? t * e * (1.0 + x * (-0.5 + x * (1.0 / 6.0 + x * (-1.0 / 24.0 + x / 120.0))))
                                         : (e - decay) * inv_hk[k];
-        z += g[k](j) * E;
+        z += g[k](static_cast<Eigen::Index>(m)) * E;
       }
       zeta(c, static_cast<Eigen::Index>(n)) = z.real();
       if (rep_complex_[m]) zeta(c + 1, static_cast<Eigen::Index>(n)) = z.imag();

@@ -85,7 +85,7 @@ private:
   std::vector<int> rep_;            ///< index into lambda_
   std::vector<int> rep_column_;     ///< first column of the mode in zeta
   std::vector<bool> rep_complex_;
-  Eigen::MatrixXcd V_inverse_;
+  Eigen::MatrixXd inverse_re_, inverse_im_;  ///< Re, Im of the representatives' rows of V^-1
   Eigen::MatrixXd map_;
   Eigen::VectorXd map_column_norms_;
 };

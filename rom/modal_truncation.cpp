@@ -28,16 +28,15 @@ TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::Vector
       out.tail(n) = tail;
     }
   }
-  // chunks of consecutive columns with prefixes within 20 % of the chunk's largest
+  // chunks of consecutive columns under a non-increasing envelope of the prefixes (a decaying
+  // trajectory's are nearly so), cut where it falls below 70 % of the chunk's first: few
+  // chunks, so packing P.leftCols(k) for each costs little against the products
+  Eigen::VectorXi envelope = out.prefix;
+  for (Eigen::Index n = N - 2; n >= 0; --n) envelope(n) = std::max(envelope(n), envelope(n + 1));
   for (Eigen::Index n0 = 0; n0 < N;) {
+    const int k = envelope(n0);
     Eigen::Index n1 = n0 + 1;
-    int k = out.prefix(n0);
-    while (n1 < N) {
-      const int kn = out.prefix(n1);
-      const int kmax = std::max(k, kn), kmin = std::min(out.prefix.segment(n0, n1 - n0).minCoeff(), kn);
-      if (kmin < 0.8 * kmax) break;
-      k = kmax, ++n1;
-    }
+    while (n1 < N && envelope(n1) >= 0.7 * k) ++n1;
     for (Eigen::Index n = n0; n < n1; ++n)  // the tail beyond the chunk's prefix (<= the column's own)
       out.prefix(n) = k, out.tail(n) = zeta.col(n).tail(r - k).cwiseAbs().dot(column_norms.tail(r - k));
     if (k > 0)

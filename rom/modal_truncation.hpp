@@ -7,9 +7,9 @@
 // Per column n the product uses the shortest prefix k_n with
 //   tail_n = sum_{i >= k_n} |zeta_in| ||P e_i||_2 <= tolerance * sum_i |zeta_in| ||P e_i||_2,
 // and tail_n bounds ||P zeta_n - P_{:,<k_n} zeta_{<k_n,n}||_2 (triangle inequality), so a
-// caller that needs a bound adds it (ResidualForm::norms). Neighbouring columns whose
-// prefixes differ little share one matrix product (a matrix-vector product per column
-// would be slower than the full product).
+// caller that needs a bound adds it (ResidualForm::norms). Neighbouring columns share one
+// matrix product with the largest prefix among them (a matrix-vector product per column
+// would be slower than the full product), so a column may use more than its own k_n.
 #include <Eigen/Core>
 
 namespace aqueous::rom {

@@ -555,7 +555,9 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   const bool adjoint_handover = !m.handover.empty() && N >= 2 &&
                                 std::abs(m.handover.times_s.back() - t[1]) <= 1e-9 * t[1] &&
                                 static_cast<int>(m.handover.names.size()) == m.rank();
-  if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover)) {
+  // (only the field and its estimate use it: a query for the outputs alone skips it)
+  if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover) &&
+      (q.estimate || q.keep_states)) {
     Eigen::VectorXd a1;
     if (q.handover_coefficients) {
       a1 = *q.handover_coefficients;
