@@ -401,6 +401,124 @@ const RouteEvaluator::FlowCache& RouteEvaluator::flow(const Query& q) {
   return *cache_;
 }
 
+namespace {
+/// Indices into m.outputs of the CV outputs.
+std::vector<int> cv_indices(const RouteModel& m) {
+  std::vector<int> out;
+  for (const std::string& name : m.cv_outputs)
+    for (std::size_t j = 0; j < m.outputs.size(); ++j)
+      if (m.outputs[j].name == name) out.push_back(static_cast<int>(j));
+  return out;
+}
+
+/// Fluid, retention, cleared mass and the outputs from the output adjoint (output_adjoint.hpp),
+/// in place of the POD model's.
+void take_adjoint_outputs(QueryResult& res, const OutputAdjoint& adjoint, const AdjointOutputs& dual, double dose) {
+  res.adjoint_outputs = true;
+  const std::size_t N = res.times_s.size();
+  const int jf = adjoint.index_of("fluid");
+  if (jf >= 0)
+    for (std::size_t n = 0; n < N; ++n) {
+      res.fluid[n] = dual.value(jf, static_cast<Eigen::Index>(n));
+      res.retention[n] = res.fluid[n] / dose;
+      res.cleared[n] = dose - res.fluid[n] + res.created[n];  // mass balance (no source)
+    }
+  for (OutputSeries& s : res.outputs) {
+    const int j = adjoint.index_of(s.name);
+    if (j < 0) continue;
+    const double vol = adjoint.volumes_m3[j];
+    for (std::size_t n = 0; n < N; ++n) {
+      s.value[n] = dual.value(j, static_cast<Eigen::Index>(n));
+      s.mean[n] = s.value[n] / vol;
+    }
+  }
+}
+
+/// The adjoint's truncation bounds in place of the Cauchy-Schwarz bounds of the outputs.
+void take_adjoint_bounds(QueryResult& res, const OutputAdjoint& adjoint, const AdjointOutputs& dual, double dose) {
+  const std::size_t N = res.times_s.size();
+  res.retention_error.resize(N), res.cleared_error.resize(N);
+  const int jf = adjoint.index_of("fluid");
+  for (std::size_t n = 0; n < N && jf >= 0; ++n) {
+    res.retention_error[n] = dual.bound(jf, static_cast<Eigen::Index>(n)) / dose;
+    res.cleared_error[n] = res.retention_error[n];
+  }
+  for (OutputSeries& s : res.outputs) {
+    const int j = adjoint.index_of(s.name);
+    s.mean_error.resize(N);
+    for (std::size_t n = 0; n < N && j >= 0; ++n)
+      s.mean_error[n] = dual.bound(j, static_cast<Eigen::Index>(n)) / adjoint.volumes_m3[j];
+  }
+}
+
+/// CV of the cv outputs' means at each time.
+void set_cv(QueryResult& res, const std::vector<int>& cv_index) {
+  res.cv.resize(res.times_s.size());
+  for (std::size_t n = 0; n < res.times_s.size(); ++n) {
+    std::vector<double> means;
+    for (int j : cv_index) means.push_back(res.outputs[j].mean[n]);
+    res.cv[n] = coefficient_of_variation(means);
+  }
+}
+
+/// |dCV| <= (|dsigma| + CV |dmu|) / (mu - |dmu|), |dsigma| <= |dQ|_2 / sqrt(nq), |dmu| <= sum dQ / nq
+void set_cv_bounds(QueryResult& res, const std::vector<int>& cv_index) {
+  const std::size_t N = res.times_s.size();
+  res.cv_error.assign(N, std::numeric_limits<double>::quiet_NaN());
+  if (cv_index.empty()) return;
+  const double nq = static_cast<double>(cv_index.size());
+  for (std::size_t n = 0; n < N; ++n) {
+    double mu = 0.0, sum_d = 0.0, sum_d2 = 0.0;
+    for (int j : cv_index) {
+      mu += res.outputs[j].mean[n] / nq;
+      sum_d += res.outputs[j].mean_error[n];
+      sum_d2 += res.outputs[j].mean_error[n] * res.outputs[j].mean_error[n];
+    }
+    const double dmu = sum_d / nq, dsigma = std::sqrt(sum_d2 / nq);
+    if (!std::isfinite(res.cv[n])) continue;  // CV undefined (no drug yet)
+    res.cv_error[n] = mu - dmu > 0.0 ? (dsigma + std::abs(res.cv[n]) * dmu) / (mu - dmu)
+                                     : std::numeric_limits<double>::infinity();
+  }
+}
+}  // namespace
+
+/// Outputs-only injection query (Query::field false): the outputs and their bounds from the
+/// output adjoint alone, as the full query gives them; no trajectory, no field estimate.
+QueryResult RouteEvaluator::evaluate_adjoint_outputs(const Query& q, std::chrono::steady_clock::time_point start) {
+  const RouteModel& m = *model_;
+  QueryResult res;
+  const InjectionProjector::Result ic = injection_->project(q.location_m, q.dose, false);
+  const TrainedRange& tr = m.trained;
+  if (tr.n_runs > 0 && ((q.location_m - tr.location_min_m).minCoeff() < 0.0 || (tr.location_max_m - q.location_m).minCoeff() < 0.0))
+    res.warnings.push_back("injection location outside the box of the training locations");
+  const std::size_t N = q.times_s.size();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  res.times_s = q.times_s;
+  res.fluid.resize(N), res.retention.resize(N), res.cleared.resize(N);
+  res.in_source.assign(N, 0.0);
+  res.created.assign(N, 0.0);  // conservative form (checked by the caller)
+  for (const auto& o : m.outputs) {
+    OutputSeries s;
+    s.name = o.name;
+    s.value.resize(N), s.mean.resize(N);
+    res.outputs.push_back(std::move(s));
+  }
+  const AdjointOutputs dual = evaluate_output_adjoint(m.dual, ic.dofs, ic.values);
+  take_adjoint_outputs(res, m.dual, dual, q.dose);
+  const std::vector<int> cv_index = cv_indices(m);
+  set_cv(res, cv_index);
+  res.mass_balance_error = 0.0;  // fluid + cleared = dose by construction
+  res.initial_error = nan;       // no a0: the field is not computed
+  if (q.estimate) {
+    res.estimated = true;
+    take_adjoint_bounds(res, m.dual, dual, q.dose);
+    set_cv_bounds(res, cv_index);
+    res.field_l2_norm = res.field_l2_error = res.relative_field_error = nan;
+  }
+  res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return res;
+}
+
 QueryResult RouteEvaluator::evaluate(const Query& q) {
   const auto start = std::chrono::steady_clock::now();
   const RouteModel& m = *model_;
@@ -421,6 +539,12 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   Eigen::VectorXd weights;  // source weights l (N_s)
   double rate = 0.0;
   InjectionProjector::Result ic;
+  if (m.route == Route::injection && !q.field && !m.dual.empty() && m.dual.matches_times(q.times_s)) {
+    const FlowCache& fc = flow(q);
+    bool all = m.dual.index_of("fluid") >= 0;
+    for (const auto& o : m.outputs) all = all && m.dual.index_of(o.name) >= 0;
+    if (fc.reference && fc.form == AdvectionForm::conservative && all) return evaluate_adjoint_outputs(q, start);
+  }
   if (m.route == Route::injection) {
     ic = injection_->project(q.location_m, q.dose);
     a0 = ic.reduced;
@@ -501,23 +625,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   AdjointOutputs dual;
   if (m.route == Route::injection && !m.dual.empty() && fc.reference && m.dual.matches_times(t)) {
     dual = evaluate_output_adjoint(m.dual, ic.dofs, ic.values);
-    res.adjoint_outputs = true;
-    const int jf = m.dual.index_of("fluid");
-    if (jf >= 0)
-      for (Eigen::Index n = 0; n < N; ++n) {
-        res.fluid[n] = dual.value(jf, n);
-        res.retention[n] = res.fluid[n] / q.dose;
-        res.cleared[n] = q.dose - res.fluid[n] + res.created[n];  // mass balance (no source)
-      }
-    for (OutputSeries& s : res.outputs) {
-      const int j = m.dual.index_of(s.name);
-      if (j < 0) continue;
-      const double vol = m.dual.volumes_m3[j];
-      for (Eigen::Index n = 0; n < N; ++n) {
-        s.value[n] = dual.value(j, n);
-        s.mean[n] = s.value[n] / vol;
-      }
-    }
+    take_adjoint_outputs(res, m.dual, dual, q.dose);
   }
   // injection at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
   EnrichedSolution enr;
@@ -531,12 +639,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     res.enriched = true;
     res.initial_error = 0.0;  // c0 is in the enriched space
   }
-  res.cv.resize(N);
-  for (Eigen::Index n = 0; n < N; ++n) {
-    std::vector<double> means;
-    for (int j : cv_index) means.push_back(res.outputs[j].mean[n]);
-    res.cv[n] = coefficient_of_variation(means);
-  }
+  set_cv(res, cv_index);
 
   // injection: the state at t = 0 is the bolus itself, known exactly, so the field shows it
   // rather than its projection Phi a0 (the t = 0 term would otherwise dominate the field
@@ -652,34 +755,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       for (Eigen::Index n = 0; n < N; ++n)
         res.outputs[j].mean_error[n] = vol > 0.0 ? dn * delta(n) / vol : std::numeric_limits<double>::quiet_NaN();
     }
-    if (res.adjoint_outputs) {  // the adjoint's truncation bound replaces the Cauchy-Schwarz bounds
-      const int jf = m.dual.index_of("fluid");
-      for (Eigen::Index n = 0; n < N && jf >= 0; ++n) {
-        res.retention_error[n] = dual.bound(jf, n) / q.dose;
-        res.cleared_error[n] = res.retention_error[n];
-      }
-      for (OutputSeries& s : res.outputs) {
-        const int j = m.dual.index_of(s.name);
-        for (Eigen::Index n = 0; n < N && j >= 0; ++n) s.mean_error[n] = dual.bound(j, n) / m.dual.volumes_m3[j];
-      }
-    }
-    // |dCV| <= (|dsigma| + CV |dmu|) / (mu - |dmu|), |dsigma| <= |dQ|_2 / sqrt(nq), |dmu| <= sum dQ / nq
-    res.cv_error.assign(N, std::numeric_limits<double>::quiet_NaN());
-    if (!cv_index.empty()) {
-      const double nq = static_cast<double>(cv_index.size());
-      for (Eigen::Index n = 0; n < N; ++n) {
-        double mu = 0.0, sum_d = 0.0, sum_d2 = 0.0;
-        for (int j : cv_index) {
-          mu += res.outputs[j].mean[n] / nq;
-          sum_d += res.outputs[j].mean_error[n];
-          sum_d2 += res.outputs[j].mean_error[n] * res.outputs[j].mean_error[n];
-        }
-        const double dmu = sum_d / nq, dsigma = std::sqrt(sum_d2 / nq);
-        if (!std::isfinite(res.cv[n])) continue;  // CV undefined (no drug yet)
-        res.cv_error[n] = mu - dmu > 0.0 ? (dsigma + std::abs(res.cv[n]) * dmu) / (mu - dmu)
-                                         : std::numeric_limits<double>::infinity();
-      }
-    }
+    if (res.adjoint_outputs) take_adjoint_bounds(res, m.dual, dual, q.dose);
+    set_cv_bounds(res, cv_index);
   }
   if (q.keep_states) {
     res.states = A;

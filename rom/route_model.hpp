@@ -35,6 +35,7 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -181,6 +182,11 @@ struct Query {
   std::optional<AdvectionForm> form;
   std::vector<double> times_s;                   ///< output times (>= 0, increasing)
   bool estimate = true;                          ///< compute the error estimate
+  /// false: the outputs and their bounds only. The injection with an output adjoint (at the
+  /// reference flow and trained times, conservative form) then skips the Galerkin trajectory
+  /// and the field estimate (NaN); its outputs are those of the full query. Other routes
+  /// compute the trajectory anyway: their outputs come from it.
+  bool field = true;
   bool keep_states = false;                      ///< keep a(t_n) for reconstruct()
   /// injection: solve the field in span(Phi, c0) (injection_enrichment.hpp) if the model has the data.
   /// Off by default: on the coarse eye it cuts the field error ~4x (median) but costs ~1.6 ms, and its
@@ -265,6 +271,7 @@ public:
 private:
   struct FlowCache;
   const FlowCache& flow(const Query& query);
+  QueryResult evaluate_adjoint_outputs(const Query& query, std::chrono::steady_clock::time_point start);
   const RouteModel* model_;
   std::unique_ptr<InjectionProjector> injection_;
   std::unique_ptr<InjectionEnrichment> own_enrichment_;  ///< prepared copy if the model's is not prepared

@@ -155,7 +155,7 @@ std::vector<int> InjectionProjector::vertices_near(const Eigen::Vector3d& x, dou
   return out;
 }
 
-InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0, double dose) const {
+InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0, double dose, bool reduce) const {
   if (!(dose > 0.0)) throw InputError("dose must be positive, got " + std::to_string(dose));
   Result res;
   res.cell = locate(x0);
@@ -180,11 +180,11 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
   // than searching the local list for every matrix entry
   Eigen::VectorXd g_all = Eigen::VectorXd::Zero(mass_.cols());
   for (std::size_t m = 0; m < local.size(); ++m) g_all(local[m]) = g(m);
-  Eigen::VectorXd reduced = Eigen::VectorXd::Zero(mass_basis_t_.rows());
+  Eigen::VectorXd reduced = Eigen::VectorXd::Zero(reduce ? mass_basis_t_.rows() : 0);
   for (std::size_t m = 0; m < local.size(); ++m) {
     const int i = local[m];
     integral += lumped_(i) * g(m);
-    reduced.noalias() += g(m) * mass_basis_t_.col(i);
+    if (reduce) reduced.noalias() += g(m) * mass_basis_t_.col(i);
     double row = 0.0;  // (M g)_i over the local block (M symmetric: column i holds row i)
     for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) row += it.value() * g_all(it.row());
     norm2 += g(m) * row;

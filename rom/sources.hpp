@@ -56,8 +56,9 @@ public:
     std::vector<int> dofs;       ///< the local vertices (increasing)
     Eigen::VectorXd values;      ///< c0 at them (zero elsewhere)
   };
+  /// @param[in] reduce  false: skip a0 = Phi^T M c0 (the r x support sum; Result::reduced empty)
   /// @throws InputError naming the location if x0 is outside the mesh or the bolus is unresolved
-  Result project(const Eigen::Vector3d& x0_m, double dose) const;
+  Result project(const Eigen::Vector3d& x0_m, double dose, bool reduce = true) const;
   /// Cell containing x (-1 if none), tolerance relative to the cell size.
   int locate(const Eigen::Vector3d& x_m, double tolerance = 1e-9) const;
   double radius_m() const { return radius_; }

@@ -4,7 +4,8 @@
 // In one process: the file read, the construction of each route's evaluator
 // (which prepares the trained flow: reduced modes, residual form), the first
 // query, then N queries at random parameters inside the trained ranges, with and
-// without the error estimate. Wall time of each evaluate() call (steady clock),
+// without the error estimate, and for the outputs alone (Query::field false: retention,
+// CV and their bounds; the injection then skips the Galerkin trajectory). Wall time of each evaluate() call (steady clock),
 // the process's peak resident memory at the end. No full-order work: injection
 // points are drawn in the trained box and redrawn when the ROM refuses them
 // (outside the anterior chamber).
@@ -66,11 +67,12 @@ Command add_bench_rom_command(CLI::App& bench) {
             io::ensure_output_dir(opts->out_dir);
             io::CsvWriter csv(std::filesystem::path(opts->out_dir) / "bench_rom.csv",
                               {"route", "rank", "queries", "construct_ms", "first_query_ms", "median_ms", "p95_ms", "max_ms",
-                               "median_ms_without_estimate", "max_ms_without_estimate", "refused_draws"});
+                               "median_ms_without_estimate", "max_ms_without_estimate", "median_ms_outputs_only",
+                               "max_ms_outputs_only", "refused_draws"});
             std::mt19937_64 rng(*seed);
             nlohmann::json rows = nlohmann::json::array();
-            std::printf("%-10s %5s %12s %12s %10s %8s %8s %12s\n", "route", "rank", "construct_ms", "first_ms", "median_ms",
-                        "p95_ms", "max_ms", "median_no_est");
+            std::printf("%-10s %5s %12s %12s %10s %8s %8s %12s %12s\n", "route", "rank", "construct_ms", "first_ms", "median_ms",
+                        "p95_ms", "max_ms", "median_no_est", "median_outputs");
             for (const auto& route_name : route_list) {
               const rom::Route route = rom::route_from_string(route_name, "--routes");
               const rom::RouteModel& m = model.route(route);
@@ -101,7 +103,7 @@ Command add_bench_rom_command(CLI::App& bench) {
               Stopwatch first_clock;
               fresh.evaluate(qs.front());
               const double first_ms = first_clock.seconds() * 1e3;
-              Times with, without;
+              Times with, without, outputs_only;
               for (rom::Query q : qs) {
                 q.estimate = true;
                 Stopwatch c1;
@@ -111,18 +113,27 @@ Command add_bench_rom_command(CLI::App& bench) {
                 Stopwatch c2;
                 ev.evaluate(q);
                 without.ms.push_back(c2.seconds() * 1e3);
+                // retention + CV and their bounds only (Query::field; the injection skips the trajectory)
+                q.estimate = true;
+                q.field = false;
+                Stopwatch c3;
+                ev.evaluate(q);
+                outputs_only.ms.push_back(c3.seconds() * 1e3);
               }
-              std::printf("%-10s %5d %12.2f %12.3f %10.3f %8.3f %8.3f %12.3f\n", route_name.c_str(), m.rank(), construct_ms,
-                          first_ms, with.quantile(0.5), with.quantile(0.95), with.quantile(1.0), without.quantile(0.5));
+              std::printf("%-10s %5d %12.2f %12.3f %10.3f %8.3f %8.3f %12.3f %12.3f\n", route_name.c_str(), m.rank(),
+                          construct_ms, first_ms, with.quantile(0.5), with.quantile(0.95), with.quantile(1.0),
+                          without.quantile(0.5), outputs_only.quantile(0.5));
               std::fflush(stdout);
               csv.add_row({io::CsvCell(route_name), double(m.rank()), double(*queries), construct_ms, first_ms,
                            with.quantile(0.5), with.quantile(0.95), with.quantile(1.0), without.quantile(0.5),
-                           without.quantile(1.0), double(refused)});
+                           without.quantile(1.0), outputs_only.quantile(0.5), outputs_only.quantile(1.0), double(refused)});
               rows.push_back({{"route", route_name}, {"rank", m.rank()}, {"queries", *queries}, {"n_times", qs.front().times_s.size()},
                               {"construct_ms", construct_ms}, {"first_query_ms", first_ms},
                               {"median_ms", with.quantile(0.5)}, {"p95_ms", with.quantile(0.95)}, {"max_ms", with.quantile(1.0)},
                               {"median_ms_without_estimate", without.quantile(0.5)},
-                              {"max_ms_without_estimate", without.quantile(1.0)}, {"refused_draws", refused},
+                              {"max_ms_without_estimate", without.quantile(1.0)},
+                              {"median_ms_outputs_only", outputs_only.quantile(0.5)},
+                              {"max_ms_outputs_only", outputs_only.quantile(1.0)}, {"refused_draws", refused},
                               {"target_1ms_median_met", with.quantile(0.5) <= 1.0},
                               {"target_1ms_first_met", first_ms <= 1.0}});
             }

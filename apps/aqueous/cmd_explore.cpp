@@ -79,6 +79,7 @@ Command add_explore_command(CLI::App& root) {
   auto grid = std::make_shared<std::string>();
   auto target = std::make_shared<double>(1.0);
   auto no_figures = std::make_shared<bool>(false);
+  auto outputs_only = std::make_shared<bool>(false);
   add_scenario_options(*cmd, *opts);
   cmd->add_option("--rom", *rom_path, "ROM file written by aqueous train")->required();
   cmd->add_option("--route", *route_name, "delivery route")->capture_default_str();
@@ -86,6 +87,8 @@ Command add_explore_command(CLI::App& root) {
       ->required();
   cmd->add_option("--target-ng-ml", *target, "concentration whose time above it is reported [ng/mL]")->capture_default_str();
   cmd->add_flag("--no-figures", *no_figures, "do not call scripts/figures.py for the heat maps");
+  cmd->add_flag("--outputs-only", *outputs_only,
+                "the outputs and their bounds only: the injection (output adjoint) skips the field; estimate_rel_l2 is NaN");
   cmd->footer(
       "Writes DIR/explore.csv (one row per grid point: parameters, cv_time_mean, peak_mean_ac_ng_ml, t_star_of_peak,\n"
       "time_above_target_s, retention_max, estimated relative L2 field error and max retention error, warnings)\n"
@@ -138,7 +141,8 @@ Command add_explore_command(CLI::App& root) {
               }
               if (route == rom::Route::injection) r.location = std::to_string(x.x()) + "," + std::to_string(x.y()) + "," + std::to_string(x.z());
               try {
-                const ResolvedQuery rq = resolve_query(sc, m, r);
+                ResolvedQuery rq = resolve_query(sc, m, r);
+                rq.query.field = !*outputs_only;
                 const rom::QueryResult res = ev.evaluate(rq.query);
                 for (std::size_t k = 0; k < res.times_s.size(); ++k) {
                   double mean_ac = 0;

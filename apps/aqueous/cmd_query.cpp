@@ -32,6 +32,7 @@ Command add_query_command(CLI::App& root) {
   auto info = std::make_shared<bool>(false);
   auto no_estimate = std::make_shared<bool>(false);
   auto fields = std::make_shared<bool>(false);
+  auto outputs_only = std::make_shared<bool>(false);
   add_scenario_options(*cmd, *opts, /*out_required=*/false);
   cmd->add_option("--rom", *rom_path, "ROM file written by aqueous train")->required();
   cmd->add_flag("--info", *info, "print the trained routes, ranges and provenance as JSON and exit");
@@ -40,6 +41,8 @@ Command add_query_command(CLI::App& root) {
   cmd->add_option("--location", request->location,
                   "implant angle [deg] (0 = inferior, + nasal) or injection point X,Y,Z [mm]");
   cmd->add_flag("--no-estimate", *no_estimate, "skip the a posteriori error estimate");
+  cmd->add_flag("--outputs-only", *outputs_only,
+                "the outputs and their bounds only: the injection (output adjoint) skips the field and its estimate");
   const auto enrichment = add_enrichment_options(*cmd, "solve");
   cmd->add_flag("--fields", *fields, "with --out: also write the reconstructed c = Phi a(t) as DIR/rom_fields.h5 + .xdmf");
   cmd->footer(
@@ -65,6 +68,8 @@ Command add_query_command(CLI::App& root) {
             rq.query.estimate = !*no_estimate;
             enrichment->apply(rq.query);
             if (*fields && opts->out_dir.empty()) throw InputError("--fields needs --out");
+            if (*fields && *outputs_only) throw InputError("--fields needs the field: drop --outputs-only");
+            rq.query.field = !*outputs_only;
             rq.query.keep_states = *fields;
             rom::RouteEvaluator ev = model.evaluator(route);
             const rom::QueryResult res = ev.evaluate(rq.query);

@@ -56,7 +56,7 @@ Command add_verify_command(CLI::App& root) {
                               {"route", "sample", "timescale_s", "location", "rank", "true_rel_l2", "estimate_rel_l2",
                                "effectivity", "max_abs_retention_error", "retention_error_estimate", "max_abs_cv_error",
                                "cv_error_estimate", "full_order_s", "rom_ms",
-                               "rom_ms_without_estimate", "speed_up"});
+                               "rom_ms_without_estimate", "speed_up", "rom_ms_outputs_only", "speed_up_outputs_only"});
             std::mt19937_64 rng(*seed);
             std::vector<rom::OutputFunctional> cv_functionals(fo.outputs.begin() + 1, fo.outputs.end());  // q1..q4
             const fem::PointLocator locator(fo.eye.mesh());
@@ -67,7 +67,7 @@ Command add_verify_command(CLI::App& root) {
               const rom::RouteModel& m = model.route(route);
               rom::RouteEvaluator ev = model.evaluator(route);
               double max_rel = 0, max_ret = 0, max_cv = 0, eff_min = 1e300, eff_max = 0, min_speed = 1e300, max_rom_ms = 0;
-              double max_rom_ms_outputs = 0;
+              double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300;
               int n_under = 0;
               for (int k = 0; k < *samples; ++k) {
                 TransportRequest r;
@@ -95,7 +95,14 @@ Command add_verify_command(CLI::App& root) {
                 q_timed.keep_states = false;
                 const rom::QueryResult timing_only = ev.evaluate(q_timed);
                 q_timed.estimate = false;
-                const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // outputs only, no estimate
+                const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // no estimate
+                // retention + CV with their bounds, no field (Query::field: the injection skips the trajectory)
+                q_timed.estimate = true;
+                q_timed.field = false;
+                const double outputs_only_s = ev.evaluate(q_timed).solve_s;
+                const double speed_outputs_only = full_s / std::max(outputs_only_s, 1e-9);
+                max_rom_ms_outputs_only = std::max(max_rom_ms_outputs_only, outputs_only_s * 1e3);
+                min_speed_outputs_only = std::min(min_speed_outputs_only, speed_outputs_only);
                 const rom::TrueError te = rom::true_error(m, res, full.states, model.mass, rq.query.dose, cv_functionals);
                 // output estimates: max over the output times (NaN: CV undefined there; inf: the bound
                 // exceeds the mean, i.e. it says nothing, and is reported so)
@@ -120,7 +127,7 @@ Command add_verify_command(CLI::App& root) {
                 csv.add_row({io::CsvCell(route_name), double(k), rq.query.timescale_s, io::CsvCell(rq.location_text),
                              double(m.rank()), te.relative_field_error, res.relative_field_error, eff,
                              te.max_retention_error, retention_estimate, te.max_cv_error, cv_estimate, full_s, rom_ms,
-                             rom_ms_outputs, speed});
+                             rom_ms_outputs, speed, outputs_only_s * 1e3, speed_outputs_only});
                 char msg[240];
                 std::snprintf(msg, sizeof msg,
                               "verify %s %d/%d (T %.3g s, L %s): rel L2 %.2e, estimate %.2e (eff %.2f), retention %.2e (est %.1e), CV %.2e (est %.1e), %.1f s vs %.3f ms",
@@ -134,10 +141,13 @@ Command add_verify_command(CLI::App& root) {
                   {"max_true_rel_l2", max_rel}, {"max_abs_retention_error", max_ret}, {"max_abs_cv_error", max_cv},
                   {"effectivity_min", eff_min}, {"effectivity_max", eff_max}, {"samples_estimate_below_true", n_under},
                   {"min_speed_up", min_speed}, {"max_rom_ms", max_rom_ms}, {"max_rom_ms_without_estimate", max_rom_ms_outputs},
+                  {"max_rom_ms_outputs_only", max_rom_ms_outputs_only}, {"min_speed_up_outputs_only", min_speed_outputs_only},
                   {"targets", {{"retention_le_0.01", max_ret <= 0.01}, {"cv_le_0.02", max_cv <= 0.02},
                                {"rel_l2_le_0.02", max_rel <= 0.02},
                                {"effectivity_in_[1/1.5,20]", eff_min >= 1 / 1.5 && eff_max <= 20},
-                               {"query_le_1ms", max_rom_ms_outputs <= 1.0}, {"query_with_estimate_le_1ms", max_rom_ms <= 1.0}, {"speed_up_ge_1e4", min_speed >= 1e4}}}};
+                               {"query_le_1ms", max_rom_ms_outputs <= 1.0}, {"query_with_estimate_le_1ms", max_rom_ms <= 1.0}, {"speed_up_ge_1e4", min_speed >= 1e4},
+                               {"outputs_only_query_le_1ms", max_rom_ms_outputs_only <= 1.0},
+                               {"outputs_only_speed_up_ge_1e4", min_speed_outputs_only >= 1e4}}}};
             }
             csv.commit();
             summary["rom"] = *rom_path;

@@ -101,6 +101,25 @@ TEST(RomOutputAdjoint, InjectionOutputsEqualTheFullOrderWithAPoorFieldBasis) {
     q.keep_states = true;
     const rom::QueryResult res = ev.evaluate(q);
     ASSERT_TRUE(res.adjoint_outputs);
+    // the outputs-only query (no trajectory) gives the same outputs and bounds, no field estimate
+    rom::Query qo = q;
+    qo.field = false;
+    qo.keep_states = false;
+    const rom::QueryResult ro = ev.evaluate(qo);
+    ASSERT_TRUE(ro.adjoint_outputs);
+    EXPECT_TRUE(std::isnan(ro.relative_field_error));
+    EXPECT_EQ(ro.states.size(), 0);
+    for (std::size_t k = 0; k < s.times.size(); ++k) {
+      EXPECT_EQ(ro.retention[k], res.retention[k]);
+      EXPECT_NEAR(ro.cleared[k], res.cleared[k], 1e-13 * kDose);
+      EXPECT_EQ(ro.retention_error[k], res.retention_error[k]);
+      if (std::isfinite(res.cv[k])) EXPECT_EQ(ro.cv[k], res.cv[k]);
+      if (std::isfinite(res.cv_error[k])) EXPECT_EQ(ro.cv_error[k], res.cv_error[k]);
+      for (std::size_t j = 0; j < s.outputs.size(); ++j) {
+        EXPECT_EQ(ro.outputs[j].mean[k], res.outputs[j].mean[k]);
+        EXPECT_EQ(ro.outputs[j].mean_error[k], res.outputs[j].mean_error[k]);
+      }
+    }
     const Eigen::MatrixXd full = s.full_order(x0);
     double retention_error = 0.0, mean_error = 0.0, cv_error = 0.0, bound = 0.0;
     for (std::size_t k = 0; k < s.times.size(); ++k) {
