@@ -518,8 +518,11 @@ def explore_figure(out_dir, fig_dir):
     info = json.load(open(json_path))
     table = np.genfromtxt(csv_path, delimiter=",", names=True)
     axes = info["axes"]
-    fig, grid = plt.subplots(1, len(EXPLORE_PANELS), figsize=(4.2 * len(EXPLORE_PANELS), 3.8), constrained_layout=True)
-    for ax, (col, label, log) in zip(grid, EXPLORE_PANELS):
+    panels = list(EXPLORE_PANELS)
+    if not np.isfinite(table["estimate_rel_l2"]).any():  # explore --outputs-only: no field estimate
+        panels[-1] = ("estimate_max_retention_error", "estimated max |retention error| [-]", True)
+    fig, grid = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.8), constrained_layout=True)
+    for ax, (col, label, log) in zip(grid, panels):
         z = table[col] / (86400.0 if col == "time_above_target_s" else 1.0)
         if len(axes) == 1:
             x = table[axes[0]["name"]]
