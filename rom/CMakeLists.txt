@@ -21,3 +21,6 @@ add_library(aqueous_rom STATIC
 )
 target_include_directories(aqueous_rom PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aqueous_rom PUBLIC aqueous_fullorder)
+# The modal solve multiplies complex numbers per mode and output time; without this GCC
+# calls __muldc3 (C99 Annex G inf/NaN recovery) for each product. Its operands are finite.
+set_source_files_properties(lti_solver.cpp PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")

@@ -140,7 +140,8 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
         const cd x = hk * t;
         // E(lambda, k, t) = (e^{-kt} - e^{-lambda t}) / (lambda - k), series near resonance
         const double e = ekt[k][n];
-        const cd E = std::abs(x) < 1e-3 ? t * e * (1.0 + x * (-0.5 + x * (1.0 / 6.0 + x * (-1.0 / 24.0 + x / 120.0))))
+        const cd E = std::norm(x) < 1e-6 ?  // |x| < 1e-3 without hypot
+                                         t * e * (1.0 + x * (-0.5 + x * (1.0 / 6.0 + x * (-1.0 / 24.0 + x / 120.0))))
                                         : (e - decay) * inv_hk[k];
         z += g[k](static_cast<Eigen::Index>(m)) * E;
       }
