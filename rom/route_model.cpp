@@ -678,7 +678,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   // error estimate
   const std::vector<double> w = trapezoid(t);
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
-  if ((q.estimate && fc.has_residual) || q.keep_states) {
+  // (the field norm only scales the field estimate: an outputs-only query skips it)
+  if ((q.field && q.estimate && fc.has_residual) || q.keep_states) {
     // a = V_R zeta, skipping the modes decayed below 1e-12 of a column (modal_truncation.hpp)
     const auto states = [&](const Eigen::MatrixXd& z) {
       return truncated_product(fc.propagator->coordinate_map(), fc.propagator->coordinate_map_column_norms(), z, 1e-12).value;
@@ -735,6 +736,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     for (Eigen::Index n = 0; n < N; ++n) err2 += w[n] * field_delta(n) * field_delta(n);
     res.field_l2_error = std::sqrt(err2);
     res.relative_field_error = res.field_l2_norm > 0.0 ? res.field_l2_error / res.field_l2_norm : 0.0;
+    if (!q.field && !q.keep_states) res.field_l2_norm = res.relative_field_error = std::numeric_limits<double>::quiet_NaN();
     res.retention_error.resize(N);
     res.cleared_error.resize(N);
     const bool balanced = fc.form == AdvectionForm::conservative && res.mass_balance_error < 1e-8 && fc.reference;

@@ -185,7 +185,8 @@ struct Query {
   /// false: the outputs and their bounds only. The injection with an output adjoint (at the
   /// reference flow and trained times, conservative form) then skips the Galerkin trajectory
   /// and the field estimate (NaN); its outputs are those of the full query. Other routes
-  /// compute the trajectory anyway: their outputs come from it.
+  /// compute the trajectory anyway (their outputs come from it) but skip the field norm, so
+  /// their relative field estimate is NaN too.
   bool field = true;
   bool keep_states = false;                      ///< keep a(t_n) for reconstruct()
   /// injection: solve the field in span(Phi, c0) (injection_enrichment.hpp) if the model has the data.

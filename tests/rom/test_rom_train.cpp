@@ -206,6 +206,17 @@ TEST(RomTrain, ImplantReproducesTrainingRunAndEstimateBoundsUnseenError) {
     const Comparison c = compare(ev, q, b.implant(angle, ts, t), b);
     EXPECT_GE(c.effectivity(), 1.0);
     EXPECT_LT(c.truth.relative_field_error, 0.05);  // three training angles suffice with the source responses
+    // outputs only: the same outputs and bounds, no field norm (Query::field)
+    rom::Query qo = q;
+    qo.field = false;
+    const rom::QueryResult ro = ev.evaluate(qo);
+    EXPECT_TRUE(std::isnan(ro.relative_field_error));
+    ASSERT_EQ(ro.retention.size(), c.result.retention.size());
+    for (std::size_t k = 0; k < ro.retention.size(); ++k) {
+      EXPECT_EQ(ro.retention[k], c.result.retention[k]);
+      EXPECT_EQ(ro.retention_error[k], c.result.retention_error[k]);
+      if (std::isfinite(c.result.cv_error[k])) EXPECT_EQ(ro.cv_error[k], c.result.cv_error[k]);
+    }
   }
   // leave-one-out effectivities and the calibration factor they suggest
   const rom::Calibration cal = rom::leave_one_out(store, rom::Route::implant, b.ops, b.sources(), b.train_options(1e-6));
