@@ -139,6 +139,9 @@ add_test(NAME app.query.info COMMAND ${AQ} query --rom ${ROM} --info)
 add_test(NAME app.query.implant.tiny
          COMMAND ${AQ} query --rom ${ROM} --preset tiny --set transport.n_times=41 --route implant --timescale-s 5e6
                  --location 12.5 --fields --out ${SMOKE}/rom-query)
+add_test(NAME app.query.implant.outputs_only.tiny
+         COMMAND ${AQ} query --rom ${ROM} --preset tiny --set transport.n_times=41 --route implant --timescale-s 5e6
+                 --location 12.5 --outputs-only --out ${SMOKE}/rom-query-outputs)
 add_test(NAME app.verify.tiny
          COMMAND ${AQ} verify --rom ${ROM} --preset tiny --quiet --set transport.n_times=41 --samples 2 --out ${SMOKE}/rom-verify)
 add_test(NAME app.explore.tiny
@@ -151,11 +154,11 @@ add_test(NAME app.rom.numbers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(app.train.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} RESOURCE_LOCK eye_cache)
 set_tests_properties(app.train.restart.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} DEPENDS app.train.tiny)
 set_tests_properties(app.verify.tiny PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} DEPENDS app.train.tiny)
-foreach(t app.query.info app.query.implant.tiny app.explore.tiny app.bench.rom.tiny)
+foreach(t app.query.info app.query.implant.tiny app.query.implant.outputs_only.tiny app.explore.tiny app.bench.rom.tiny)
   set_tests_properties(${t} PROPERTIES DEPENDS app.train.tiny)
 endforeach()
 set_tests_properties(app.rom.numbers PROPERTIES
-                     DEPENDS "app.train.restart.tiny;app.query.implant.tiny;app.verify.tiny;app.explore.tiny;app.bench.rom.tiny")
+                     DEPENDS "app.train.restart.tiny;app.query.implant.tiny;app.query.implant.outputs_only.tiny;app.verify.tiny;app.explore.tiny;app.bench.rom.tiny")
 
 file(WRITE ${SMOKE}/not-a-rom.h5 "this is not an HDF5 file\n")
 add_test(NAME app.bad.corrupt_rom COMMAND ${EXPECT} 2 "not-a-rom.h5" "${SMOKE}/bad-rom1/*" --
@@ -170,6 +173,9 @@ add_test(NAME app.bad.explore_grid COMMAND ${EXPECT} 2 "--grid" "${SMOKE}/bad-ro
          ${AQ} explore --rom ${ROM} --route implant --grid "location=-30:30" --out ${SMOKE}/bad-rom5)
 add_test(NAME app.bad.rom_angle_outside COMMAND ${EXPECT} 2 "location" "${SMOKE}/bad-rom6/*" --
          ${AQ} query --rom ${ROM} --preset tiny --route implant --location 170 --out ${SMOKE}/bad-rom6)
-foreach(t rom_other_mesh rom_hard_range rom_route_missing explore_grid rom_angle_outside)
+add_test(NAME app.bad.rom_fields_outputs_only COMMAND ${EXPECT} 2 "--outputs-only" "${SMOKE}/bad-rom7/*" --
+         ${AQ} query --rom ${ROM} --preset tiny --route implant --timescale-s 5e6 --location 0 --fields --outputs-only
+                 --out ${SMOKE}/bad-rom7)
+foreach(t rom_other_mesh rom_hard_range rom_route_missing explore_grid rom_angle_outside rom_fields_outputs_only)
   set_tests_properties(app.bad.${t} PROPERTIES DEPENDS app.train.tiny ENVIRONMENT ${TRANSPORT_ENV})
 endforeach()

@@ -6,6 +6,7 @@ Usage: check_rom.py SMOKE_DIR
 - query metrics.csv has the full order's columns + error_estimate, cv_error_estimate; retention +
   cleared + in_source = 1 to 1e-8 (the constant field is in the basis: exact reduced mass balance);
   in_source = exp(-t/timescale) to 1e-12 (the reservoir is analytic online);
+- query --outputs-only: the same metrics.csv, no field estimate (null in query.json);
 - verify: finite true errors and estimates, relative L2 field error below 0.2 on this tiny training set;
 - explore: one row per grid point, finite outputs, the CV smallest for the implant at 0 deg, on the
   upright flow's symmetry plane y = 0 (which is also a quadrant plane), at every timescale;
@@ -43,6 +44,12 @@ q = json.load(open(d + "/rom-query/query.json"))
 src = np.max(np.abs(m[:, 4] - np.exp(-m[:, 0] / q["timescale_s"])))
 check("in_source analytic (CSV has 10 digits)", src < 1e-9, src)
 check("query estimate present", q["error_estimate"]["relative_l2_field"] > 0, q["error_estimate"])
+# --outputs-only: the same outputs and bounds (metrics.csv), no field estimate
+o = np.array([[float(x) for x in r] for r in list(csv.reader(open(d + "/rom-query-outputs/metrics.csv")))[1:]])
+same = o.shape == m.shape and np.array_equal(o, m, equal_nan=True)  # CV is NaN at t = 0 (no drug yet)
+check("outputs-only metrics equal the full query's", same, np.nanmax(np.abs(o - m)) if o.shape == m.shape else o.shape)
+qo = json.load(open(d + "/rom-query-outputs/query.json"))
+check("outputs-only has no field estimate", qo["error_estimate"]["relative_l2_field"] is None, qo["error_estimate"]["relative_l2_field"])
 
 v = json.load(open(d + "/rom-verify/verify.json"))
 for route, x in v["routes"].items():
