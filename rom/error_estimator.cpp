@@ -187,11 +187,11 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
   std::vector<Eigen::Index> keep;
   for (Eigen::Index j = 0; j < eig.eigenvalues().size(); ++j)
     if (eig.eigenvalues()(j) > 1e-15 * lmax) keep.push_back(j);
-  L_.resize(Pz.rows(), static_cast<Eigen::Index>(keep.size()));
+  Lt_.resize(static_cast<Eigen::Index>(keep.size()), Pz.rows());
   for (std::size_t j = 0; j < keep.size(); ++j)
-    L_.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(keep[j]) * std::sqrt(eig.eigenvalues()(keep[j]));
-  Lt_ = L_.transpose();
-  Lt_column_norms_ = L_.rowwise().norm();
+    Lt_.row(static_cast<Eigen::Index>(j)) =
+        eig.eigenvectors().col(keep[j]).transpose() * std::sqrt(eig.eigenvalues()(keep[j]));
+  Lt_column_norms_ = Lt_.colwise().norm().transpose();
   if (Ns > 0) {
     const Eigen::MatrixXd Beta = Mr_inv * source_reduced;  // r x Ns
     F_ = (GE1.topRows(Ns) - Beta.transpose() * GE1.middleRows(m0, r)) * map;

@@ -113,8 +113,7 @@ public:
                         double truncation = 1e-8) const;
 
 private:
-  Eigen::MatrixXd L_;  ///< E1^T G E1 in zeta coordinates = L L^T (numerical rank)
-  Eigen::MatrixXd Lt_;               ///< L^T, contiguous
+  Eigen::MatrixXd Lt_;               ///< L^T with E1^T G E1 in zeta coordinates = L L^T (numerical rank)
   Eigen::VectorXd Lt_column_norms_;  ///< ||L^T e_i||
   Eigen::MatrixXd F_;  ///< N_s x r
   Eigen::MatrixXd S_;  ///< N_s x N_s

@@ -15,7 +15,7 @@ TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::Vector
   if (!(tolerance >= 0.0)) throw InputError("truncated product: tolerance must be >= 0");
   TruncatedProduct out;
   out.value.resize(P.rows(), N);
-  out.tail = Eigen::VectorXd::Zero(N);
+  out.tail.resize(N);
   out.prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
   if (tolerance > 0.0) {
     for (Eigen::Index n = 0; n < N; ++n) {
@@ -24,8 +24,7 @@ TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::Vector
       Eigen::Index k = r;
       double tail = 0.0;
       while (k > 0 && tail + c(k - 1) <= allowed) tail += c(--k);
-      out.prefix(n) = static_cast<int>(k);
-      out.tail(n) = tail;
+      out.prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
     }
   }
   // chunks of consecutive columns under a non-increasing envelope of the prefixes (a decaying

@@ -402,6 +402,11 @@ const RouteEvaluator::FlowCache& RouteEvaluator::flow(const Query& q) {
 }
 
 namespace {
+/// An injection point outside the box of the training locations (no warning without training runs).
+bool outside_injection_box(const TrainedRange& tr, const Eigen::Vector3d& x_m) {
+  return tr.n_runs > 0 && ((x_m - tr.location_min_m).minCoeff() < 0.0 || (tr.location_max_m - x_m).minCoeff() < 0.0);
+}
+
 /// Indices into m.outputs of the CV outputs.
 std::vector<int> cv_indices(const RouteModel& m) {
   std::vector<int> out;
@@ -488,8 +493,7 @@ QueryResult RouteEvaluator::evaluate_adjoint_outputs(const Query& q, std::chrono
   const RouteModel& m = *model_;
   QueryResult res;
   const InjectionProjector::Result ic = injection_->project(q.location_m, q.dose, false);
-  const TrainedRange& tr = m.trained;
-  if (tr.n_runs > 0 && ((q.location_m - tr.location_min_m).minCoeff() < 0.0 || (tr.location_max_m - q.location_m).minCoeff() < 0.0))
+  if (outside_injection_box(m.trained, q.location_m))
     res.warnings.push_back("injection location outside the box of the training locations");
   const std::size_t N = q.times_s.size();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -549,7 +553,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     ic = injection_->project(q.location_m, q.dose);
     a0 = ic.reduced;
     res.initial_error = std::sqrt(std::max(0.0, ic.norm_squared - a0.squaredNorm()));
-    if (tr.n_runs > 0 && ((q.location_m - tr.location_min_m).minCoeff() < 0.0 || (tr.location_max_m - q.location_m).minCoeff() < 0.0))
+    if (outside_injection_box(tr, q.location_m))
       res.warnings.push_back("injection location outside the box of the training locations");
   } else {
     if (!(q.timescale_s > 0.0) || !std::isfinite(q.timescale_s))
@@ -720,10 +724,8 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
       // trajectory's own residual
       const Eigen::VectorXd rho_h = fc.residual.norms(zeta_h, Eigen::VectorXd::Zero(N - 1), weights);
       const Eigen::VectorXd delta_h = propagate_error(t_from_1, rho_h, fc.gamma, delta(1) + a1_bound);
-      const double rho0 = rho(0), delta0 = delta(0);
-      rho.resize(N), delta.resize(N);
-      rho(0) = rho0, rho.tail(N - 1) = rho_h;
-      delta(0) = delta0, delta.tail(N - 1) = delta_h;
+      rho = (Eigen::VectorXd(N) << rho(0), rho_h).finished();
+      delta = (Eigen::VectorXd(N) << delta(0), delta_h).finished();
       res.residual_norm.assign(rho.data(), rho.data() + N);
     }
     // each estimator has its own leave-one-out calibration (route_model.hpp leave_one_out)

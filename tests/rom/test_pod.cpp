@@ -5,6 +5,7 @@
 #include "rom/pod.hpp"
 #include "rom/snapshot_store.hpp"
 #include "rom/transport_adapter.hpp"
+#include "expect_input_error.hpp"
 #include "rom_test_utils.hpp"
 
 #include <gtest/gtest.h>
@@ -125,13 +126,7 @@ TEST(RomSnapshotStore, ReadsRunsAndRejectsAnotherMesh) {
   EXPECT_EQ(store.run(0).form, rom::AdvectionForm::conservative);
   run.advection_form = "advective";
   const auto e = test::write_snapshot_file(dir, "advective", box.mesh, M, run, times, C);
-  try {
-    store.add(e);
-    FAIL() << "a snapshot file of another advection form was accepted";
-  } catch (const InputError& err) {
-    std::printf("another form: %s\n", err.what());
-    EXPECT_NE(std::string(err.what()).find("advection_form advective"), std::string::npos);
-  }
+  test::expect_input_error_naming([&] { store.add(e); }, "advection_form advective", "another form");
   rom::SnapshotStore advective;
   advective.add(e);
   EXPECT_EQ(advective.run(0).form, rom::AdvectionForm::advective);

@@ -7,6 +7,7 @@
 #include "rom/pod.hpp"
 #include "rom/rom_file.hpp"
 #include "rom/transport_adapter.hpp"
+#include "expect_input_error.hpp"
 #include "rom_test_utils.hpp"
 
 #include <gtest/gtest.h>
@@ -19,15 +20,7 @@
 namespace aqueous {
 namespace {
 
-void expect_input_error_naming(const std::function<void()>& f, const std::string& name, const std::string& what) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError (" << what << ")";
-  } catch (const InputError& e) {
-    std::printf("%s: %s\n", what.c_str(), e.what());
-    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-  }
-}
+using test::expect_input_error_naming;
 
 TEST(RomFile, RoundTripAndBadFiles) {
   const auto dir = test::output_dir("file");
