@@ -46,6 +46,17 @@ set_target_properties(SuiteSparse::all PROPERTIES
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Every header is included as "aqueous/<layer>/<file>.hpp" (the installed layout, so no
+# generic top-level names such as io/ reach a user's include path). The build tree gets
+# that layout as links to the source folders.
+include(GNUInstallDirs)
+set(AQUEOUS_BUILD_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
+file(MAKE_DIRECTORY ${AQUEOUS_BUILD_INCLUDE_DIR}/aqueous)
+foreach(layer common mesh fem la time io physics scenario eye)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/fullorder/${layer} ${AQUEOUS_BUILD_INCLUDE_DIR}/aqueous/${layer} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/rom ${AQUEOUS_BUILD_INCLUDE_DIR}/aqueous/rom SYMBOLIC)
+
 add_subdirectory(fullorder)
 add_subdirectory(rom)
 add_subdirectory(apps)

@@ -1,8 +1,11 @@
 # One library for the full-order model. Each layer folder adds its own sources
 # (target_sources) so the layer boundaries stay visible:
-#   common -> mesh -> fem -> la -> time -> io -> physics
+#   common -> mesh -> fem -> la -> time -> io -> physics -> eye (scenario: plain data for eye)
 add_library(aqueous_fullorder STATIC)
-target_include_directories(aqueous_fullorder PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Headers are included as "aqueous/<layer>/<file>.hpp", the layout they are installed
+# in; the build tree gets the same layout as links to the source folders.
+target_include_directories(aqueous_fullorder PUBLIC
+  $<BUILD_INTERFACE:${AQUEOUS_BUILD_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(aqueous_fullorder
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Gmsh::gmsh SuiteSparse::all hdf5::hdf5 toml11::toml11 OpenMP::OpenMP_CXX)
@@ -17,3 +20,4 @@ add_subdirectory(time)
 add_subdirectory(io)
 add_subdirectory(physics)
 add_subdirectory(scenario)
+add_subdirectory(eye)

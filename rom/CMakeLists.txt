@@ -1,4 +1,4 @@
-# Reduced-order models of drug transport (issue 5): snapshots -> POD -> Galerkin
+# Reduced-order models of drug transport: snapshots -> POD -> Galerkin
 # reduced operators per affine term -> exact LTI online solve with error estimates.
 # Sees the full order only through plain data; transport_adapter.cpp is the one
 # place that includes physics/. Spectra is used only in .cpp files.
@@ -18,8 +18,13 @@ add_library(aqueous_rom STATIC
   bolus_transients.cpp
   route_model.cpp
   rom_file.cpp
+  # online: a reduced model queried in the full order's terms
+  online/scenario_query.cpp
+  # offline: the full order as training sees it, greedy training, verification
+  offline/full_order_setup.cpp
+  offline/greedy_training.cpp
+  offline/verification.cpp
 )
-target_include_directories(aqueous_rom PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(aqueous_rom PUBLIC aqueous_fullorder)
 # The modal solve multiplies complex numbers per mode and output time; without this GCC
 # calls __muldc3 (C99 Annex G inf/NaN recovery) for each product. Its operands are finite.

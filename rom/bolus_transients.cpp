@@ -1,9 +1,9 @@
 // Crank-Nicolson transients of many boluses at once (see bolus_transients.hpp).
-#include "rom/bolus_transients.hpp"
+#include "aqueous/rom/bolus_transients.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
-#include "time/crank_nicolson_block.hpp"
+#include "aqueous/time/crank_nicolson_block.hpp"
 
 namespace aqueous::rom {
 

@@ -14,8 +14,8 @@
 // so the states every `save_every` substeps of the first `dense_intervals` intervals are
 // kept, then the states at the output times up to `intervals`. POD of these columns
 // gives vectors prescribed to the injection basis (route_model.hpp RouteSources).
-#include "rom/error_estimator.hpp"
-#include "rom/full_order.hpp"
+#include "aqueous/rom/error_estimator.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

@@ -1,11 +1,11 @@
 // Offline-online residual estimator (see error_estimator.hpp). Spectra stays here.
-#include "rom/error_estimator.hpp"
+#include "aqueous/rom/error_estimator.hpp"
 
-#include "rom/modal_truncation.hpp"
+#include "aqueous/rom/modal_truncation.hpp"
 
-#include "common/error.hpp"
-#include "la/sparse_solver.hpp"
-#include "rom/sources.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/la/sparse_solver.hpp"
+#include "aqueous/rom/sources.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>

@@ -39,8 +39,8 @@
 // measured (tests/rom, docs/rom.md); a calibration factor (route_model.hpp
 // leave_one_out) can rescale it.
 // Outputs: |w . e(t)| <= ||w||_{M^-1} ||e(t)||_M (Cauchy-Schwarz), ||w||_{M^-1} stored per output.
-#include "rom/full_order.hpp"
-#include "rom/reduced_operators.hpp"
+#include "aqueous/rom/full_order.hpp"
+#include "aqueous/rom/reduced_operators.hpp"
 
 #include <Eigen/Core>
 

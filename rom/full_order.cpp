@@ -1,7 +1,7 @@
 // Plain full-order data of the reduced model (see full_order.hpp).
-#include "rom/full_order.hpp"
+#include "aqueous/rom/full_order.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <string>
 

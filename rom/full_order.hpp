@@ -28,7 +28,7 @@ std::string_view to_string(AdvectionForm form);
 /// "conservative" | "advective". @throws InputError naming `key` otherwise.
 AdvectionForm advection_form_from_string(std::string_view name, std::string_view key = "form");
 
-/// Delivery route (issue 4): the source model of a trained reduced model.
+/// Delivery route: the source model of a trained reduced model.
 enum class Route { injection, implant, lens };
 std::string_view to_string(Route route);
 /// "injection" | "implant" | "lens". @throws InputError naming `key` otherwise.

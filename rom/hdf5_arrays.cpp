@@ -1,7 +1,7 @@
 // Eigen arrays in HDF5 (see hdf5_arrays.hpp).
-#include "rom/hdf5_arrays.hpp"
+#include "aqueous/rom/hdf5_arrays.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cstdint>
 #include <span>

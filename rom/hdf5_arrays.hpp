@@ -8,8 +8,8 @@
 //                  with one int attribute per region name (io/field_output.hpp)
 // Readers check sizes and index ranges (a corrupt file must not crash) and throw
 // InputError naming the file and the object.
-#include "io/hdf5_file.hpp"
-#include "rom/full_order.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

@@ -1,8 +1,8 @@
 // Injection basis enriched by c0 per query (see injection_enrichment.hpp).
-#include "rom/injection_enrichment.hpp"
+#include "aqueous/rom/injection_enrichment.hpp"
 
-#include "common/error.hpp"
-#include "rom/lti_solver.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/rom/lti_solver.hpp"
 
 #include <Eigen/Eigenvalues>
 

@@ -23,8 +23,8 @@
 // of M_L^-1 M) give a computable upper bound of ||r||_{X'} without a full-order solve:
 //   rho <= sqrt(zeta^T P zeta) + sqrt(5 [u, -v] H [u, -v]^T),  H = [M_eff c0, A c0]^T M_L^-1 [M_eff c0, A c0].
 // The estimate (error_estimator.hpp) then propagates rho with e0 = 0.
-#include "rom/full_order.hpp"
-#include "rom/error_estimator.hpp"
+#include "aqueous/rom/full_order.hpp"
+#include "aqueous/rom/error_estimator.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Exact reduced time integration (see lti_solver.hpp).
-#include "rom/lti_solver.hpp"
+#include "aqueous/rom/lti_solver.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>

@@ -1,7 +1,7 @@
 // Products with a reduced trajectory that skip decayed modes (see modal_truncation.hpp).
-#include "rom/modal_truncation.hpp"
+#include "aqueous/rom/modal_truncation.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <algorithm>
 

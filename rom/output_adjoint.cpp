@@ -1,10 +1,10 @@
 // Adjoint states of the injection outputs and their compression (see output_adjoint.hpp).
-#include "rom/output_adjoint.hpp"
+#include "aqueous/rom/output_adjoint.hpp"
 
-#include "common/error.hpp"
-#include "time/bdf_integrator.hpp"
-#include "time/crank_nicolson_block.hpp"
-#include "time/refactorable_lu.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/time/bdf_integrator.hpp"
+#include "aqueous/time/crank_nicolson_block.hpp"
+#include "aqueous/time/refactorable_lu.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>

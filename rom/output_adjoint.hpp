@@ -22,8 +22,8 @@
 // (CVODE, rtol below the full order's) is not in the bound; it is of the size of the
 // full order's own time error (measured in docs/rom.md).
 // Valid only at the reference flow, diffusivity and form, and at the stored times.
-#include "rom/error_estimator.hpp"
-#include "rom/full_order.hpp"
+#include "aqueous/rom/error_estimator.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

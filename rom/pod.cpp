@@ -1,7 +1,7 @@
 // POD in the M inner product (see pod.hpp). Spectra stays in this file.
-#include "rom/pod.hpp"
+#include "aqueous/rom/pod.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Spectra/MatOp/DenseSymMatProd.h>

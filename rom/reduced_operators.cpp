@@ -1,7 +1,7 @@
 // Galerkin projection per affine term (see reduced_operators.hpp).
-#include "rom/reduced_operators.hpp"
+#include "aqueous/rom/reduced_operators.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <string>
 

@@ -16,7 +16,7 @@
 // With the constant field in span(Phi) (pod.hpp prescribed vector) the reduced
 // model inherits the full order's linear invariant: 1^T M_eff = 1^T M and
 // 1^T A = q^T - d^T make fluid + cleared + in-source - created = dose exact.
-#include "rom/full_order.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

@@ -1,9 +1,9 @@
 // rom.h5 writer and reader (see rom_file.hpp).
-#include "rom/rom_file.hpp"
+#include "aqueous/rom/rom_file.hpp"
 
-#include "common/error.hpp"
-#include "io/hdf5_file.hpp"
-#include "rom/hdf5_arrays.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/rom/hdf5_arrays.hpp"
 
 #include <nlohmann/json.hpp>
 

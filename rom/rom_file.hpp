@@ -23,8 +23,8 @@
 //     estimator attrs: stability_s, reduced_stability_s, source_interpolation_error,
 //       source_interpolation_relative, reduced_source_interpolation_relative, fluid_dual_norm,
 //       outflow_dual_norm, calibration, inner_product_length_m, n_sources, n_terms
-#include "rom/full_order.hpp"
-#include "rom/route_model.hpp"
+#include "aqueous/rom/full_order.hpp"
+#include "aqueous/rom/route_model.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 

@@ -1,10 +1,10 @@
 // Offline construction and online evaluation of one route's reduced model (see route_model.hpp).
-#include "rom/route_model.hpp"
+#include "aqueous/rom/route_model.hpp"
 
-#include "rom/modal_truncation.hpp"
+#include "aqueous/rom/modal_truncation.hpp"
 
-#include "common/error.hpp"
-#include "la/sparse_solver.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>

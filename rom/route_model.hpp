@@ -17,21 +17,21 @@
 // solved exactly (lti_solver.hpp); the propagator, residual form and stability
 // scaling are cached per flow, so a grid over timescale x location costs only the
 // per-query part (a few hundred microseconds at r ~ 50-100, docs/rom.md).
-// Outputs, with the full order's meaning (issue 4):
+// Outputs, with the full order's meaning:
 //   fluid mass 1^T M c (retention = fluid / dose), cleared = int q . c (exact, lti_solver.hpp),
 //   in source = dose e^{-k t} (release routes), created = int d . c (advective form),
 //   each output functional y_j = w_j . c and its mean y_j / volume_j,
 //   CV = population std / mean of the cv_outputs' means (the four AC quadrants).
 // Error estimates: error_estimator.hpp (field, L2 over the output times, and per output).
-#include "rom/error_estimator.hpp"
-#include "rom/full_order.hpp"
-#include "rom/injection_enrichment.hpp"
-#include "rom/lti_solver.hpp"
-#include "rom/output_adjoint.hpp"
-#include "rom/pod.hpp"
-#include "rom/reduced_operators.hpp"
-#include "rom/snapshot_store.hpp"
-#include "rom/sources.hpp"
+#include "aqueous/rom/error_estimator.hpp"
+#include "aqueous/rom/full_order.hpp"
+#include "aqueous/rom/injection_enrichment.hpp"
+#include "aqueous/rom/lti_solver.hpp"
+#include "aqueous/rom/output_adjoint.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/reduced_operators.hpp"
+#include "aqueous/rom/snapshot_store.hpp"
+#include "aqueous/rom/sources.hpp"
 
 #include <Eigen/Core>
 

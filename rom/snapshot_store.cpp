@@ -1,9 +1,10 @@
 // Snapshot files of `aqueous transport` (see snapshot_store.hpp).
-#include "rom/snapshot_store.hpp"
+#include "aqueous/rom/snapshot_store.hpp"
 
-#include "common/error.hpp"
-#include "io/hdf5_file.hpp"
-#include "rom/hdf5_arrays.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/io/snapshot_file.hpp"
+#include "aqueous/rom/hdf5_arrays.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,13 +12,6 @@
 
 namespace aqueous::rom {
 namespace {
-
-double require_attribute(const io::Hdf5Reader& in, const std::string& name) {
-  if (!in.has_attribute("/", name)) throw_file_error(in, "/", "missing attribute '" + name + "'");
-  const double v = in.attribute_double("/", name);
-  if (!std::isfinite(v)) throw_file_error(in, "/", "attribute '" + name + "' is not finite");
-  return v;
-}
 
 /// Same sparsity and values to round-off (assembly may sum in another order).
 bool same_matrix(const SparseMatrix& A, const SparseMatrix& B) {
@@ -53,43 +47,20 @@ void SnapshotStore::add(const std::filesystem::path& path) {
     const io::Hdf5Reader in(path);
     SnapshotRun run;
     run.path = path;
-    if (!in.has_attribute("/", "format") || in.attribute_string("/", "format") != "aqueous-fields" ||
-        !in.has_attribute("/", "kind") || in.attribute_string("/", "kind") != "transport-snapshots")
-      throw_file_error(in, "/", "not a transport snapshot file (expected format=aqueous-fields, "
-                                "kind=transport-snapshots)");
-    if (!in.has_attribute("/", "mesh_checksum")) throw_file_error(in, "/", "missing attribute 'mesh_checksum'");
-    const std::string checksum = in.attribute_string("/", "mesh_checksum");
-    if (!in.has_attribute("/", "route")) throw_file_error(in, "/", "missing attribute 'route'");
-    run.route = route_from_string(in.attribute_string("/", "route"), file + ": route");
-    run.dose = require_attribute(in, "dose_mol");
-    run.diffusivity_m2_s = require_attribute(in, "diffusivity_m2_s");
-    run.t_char_s = require_attribute(in, "t_char_s");
-    // written by every `aqueous transport`; files without it predate the attribute (conservative)
-    if (in.has_attribute("/", "advection_form"))
-      run.form = advection_form_from_string(in.attribute_string("/", "advection_form"), file + ": advection_form");
-    if (!(run.dose > 0.0)) throw_file_error(in, "/", "dose_mol must be positive");
-    if (!in.has_attribute("/", "velocity_coefficients"))
-      throw_file_error(in, "/", "missing attribute 'velocity_coefficients'");
-    const std::vector<double> a = in.attribute_doubles("/", "velocity_coefficients");
-    run.velocity_coefficients = Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
-    if (run.route != Route::injection) {
-      run.timescale_s = require_attribute(in, "timescale_s");
-      if (!(run.timescale_s > 0.0)) throw_file_error(in, "/", "timescale_s must be positive for a release route");
-    }
-    if (in.has_attribute("/", "location_deg")) {
-      run.location_deg = in.attribute_double("/", "location_deg");
-      run.has_location_deg = true;
-    }
-    if (in.has_attribute("/", "location_m")) {
-      const std::vector<double> x = in.attribute_doubles("/", "location_m");
-      if (x.size() != 3) throw_file_error(in, "/", "location_m must have 3 values");
-      run.location_m = Eigen::Vector3d(x[0], x[1], x[2]);
-      run.has_location_m = true;
-    }
-    if (run.route == Route::implant && !run.has_location_deg)
-      throw_file_error(in, "/", "implant run without attribute 'location_deg'");
-    if (run.route == Route::injection && !run.has_location_m)
-      throw_file_error(in, "/", "injection run without attribute 'location_m'");
+    const io::SnapshotMetadata meta = io::read_snapshot_metadata(in);
+    const std::string& checksum = meta.mesh_checksum;
+    run.route = route_from_string(meta.route, file + ": route");
+    run.dose = meta.dose_mol;
+    run.diffusivity_m2_s = meta.diffusivity_m2_s;
+    run.t_char_s = meta.t_char_s;
+    run.form = advection_form_from_string(meta.advection_form, file + ": advection_form");
+    run.velocity_coefficients = Eigen::Map<const Eigen::VectorXd>(meta.velocity_coefficients.data(),
+                                                                  static_cast<Eigen::Index>(meta.velocity_coefficients.size()));
+    run.timescale_s = meta.timescale_s;
+    run.has_location_deg = meta.location_deg.has_value();
+    run.location_deg = meta.location_deg.value_or(0.0);
+    run.has_location_m = meta.location_m.has_value();
+    run.location_m = meta.location_m.value_or(Eigen::Vector3d::Zero());
 
     const SparseMatrix mass = read_sparse(in, "/operators/mass");
     if (mass.rows() != mass.cols()) throw_file_error(in, "/operators/mass", "not square");

@@ -3,24 +3,15 @@
 // into memory with their run parameters, checked to share one mesh and one
 // mass matrix (the M inner product of POD, rom/pod.hpp).
 //
-// File contract (root attributes and datasets; concentration in mol/m^3):
-//   /  format="aqueous-fields", kind="transport-snapshots", mesh_checksum, route,
-//      timescale_s (0 for injection), location_deg (implant), location_m [3] (injection),
-//      dose_mol, diffusivity_m2_s, velocity_coefficients [4], t_char_s,
-//      advection_form ("conservative" | "advective"; conservative if absent)
-//   /times [K]; /fields/concentration/<k> [n], k = 0..K-1 (group attribute n_steps)
-//   /operators/mass/{outer, inner} int64, /operators/mass/values float64: Eigen
-//      column-major compressed storage of M, group attribute n
-//   /mesh/vertices [n,3], /mesh/cells [m,4], /mesh/cell_region [m] (io/field_output.hpp),
-//      read when present (the injection source needs it)
+// File contract: io/snapshot_file.hpp (read_snapshot_metadata checks the attributes).
 //
 // Weighted snapshot matrix for POD. Column k of run j is w_j sqrt(omega_k) c_j(t_k),
 // omega_k the trapezoid weights of the run's times, so that the Frobenius
 // M-energy of a run approximates its L2(0, T; M) norm squared; the run weight
 // w_j is 1, 1/dose, or 1/||c_j||_{L2(0,T;M)} (every run then has unit energy and
 // the POD energy tolerance bounds the mean squared *relative* L2 projection
-// error over the runs, the error measure of issue 5).
-#include "rom/full_order.hpp"
+// error over the runs, the error measure of verify).
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Local reduced sources (see sources.hpp).
-#include "rom/sources.hpp"
+#include "aqueous/rom/sources.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/LU>
 

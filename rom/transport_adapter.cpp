@@ -1,7 +1,7 @@
 // physics::TransportOperator -> plain rom data (see transport_adapter.hpp).
-#include "rom/transport_adapter.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 
-#include "physics/transport_sources.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 
 namespace aqueous::rom {
 

@@ -5,9 +5,9 @@
 // physics/transport_sources.hpp as the callbacks rom/route_model.hpp trains with.
 // Only offline code (training, verification) includes this header; a reduced
 // model is loaded and queried without it.
-#include "mesh/anterior_segment_params.hpp"
-#include "physics/transport.hpp"
-#include "rom/full_order.hpp"
+#include "aqueous/mesh/anterior_segment_params.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

@@ -1,11 +1,10 @@
-# The single user-facing executable: thin subcommands over the libraries.
+# The single user-facing executable: thin subcommands over the libraries
+# (options -> one library call -> printing), and the child-process benchmark runner.
 add_executable(aqueous
   main.cpp
   common_options.cpp
   child_process.cpp
-  pipeline.cpp
-  pipeline_flow.cpp
-  field_helpers.cpp
+  reports.cpp
   cmd_run.cpp
   cmd_mesh.cpp
   cmd_heat.cpp
@@ -15,13 +14,8 @@ add_executable(aqueous
   cmd_bench_transport.cpp
   cmd_bench_rom.cpp
   cmd_mesh_study.cpp
-  eye_cache.cpp
-  pipeline_transport.cpp
   cmd_transport.cpp
-  compare_routes.cpp
   cmd_compare_routes.cpp
-  rom_session.cpp
-  rom_training.cpp
   cmd_train.cpp
   cmd_query.cpp
   cmd_verify.cpp

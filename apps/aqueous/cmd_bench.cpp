@@ -3,11 +3,11 @@
 // Each preset runs in a child process (`aqueous mesh ...`) so that its peak
 // resident memory is its own (getrusage of the child via wait4), not the
 // running maximum of one long process.
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,17 +1,17 @@
 // aqueous bench flow: wall time and peak memory of the whole flow pipeline
 // (mesh + heat eq. (3) + assembly/factorisation + the four affine basis solves
-// + outputs) per mesh preset, against the performance targets of issue 3.
+// + outputs) per mesh preset, against the performance targets (docs/validation.md).
 //
 // Each preset runs in a child process (`aqueous flow ... --quiet`, stdout
 // silenced) so that its peak resident memory is its own (getrusage of the
 // child via wait4); dofs, iterations and the step times come from the child's
 // DIR/<preset>/{mesh,heat,flow}_summary.json.
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "mesh/mesh_sizing.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/mesh/mesh_sizing.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -60,7 +60,7 @@ Command add_bench_flow_command(CLI::App& bench) {
   cmd->add_option("--out", opts->out_dir, "folder for the runs (DIR/<preset>) and bench_flow.{csv,json}")
       ->capture_default_str();
   cmd->footer(
-      "Targets (issue 3): normal <= 180 s and 8 GB, fine <= 1200 s and 20 GB on 2 cores.\n"
+      "Targets: normal <= 180 s and 8 GB, fine <= 1200 s and 20 GB on 2 cores.\n"
       "Example: aqueous bench flow --presets tiny,coarse,normal --out out/bench");
 
   Command c;

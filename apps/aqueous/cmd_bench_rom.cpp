@@ -9,12 +9,17 @@
 // the process's peak resident memory at the end. No full-order work: injection
 // points are drawn in the trained box and redrawn when the ROM refuses them
 // (outside the anterior chamber).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "rom_session.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/eye/transport_run.hpp"
+#include "aqueous/rom/offline/full_order_setup.hpp"
+#include "aqueous/rom/offline/verification.hpp"
+#include "aqueous/rom/online/scenario_query.hpp"
+#include "aqueous/rom/rom_file.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -54,7 +59,7 @@ Command add_bench_rom_command(CLI::App& bench) {
   const auto enrichment = add_enrichment_options(*cmd, "time");
   cmd->footer(
       "Output times and dose from the scenario (as aqueous query). Writes DIR/bench_rom.{csv,json}.\n"
-      "Target (issue 5): one query (retention + CV at 200 times, with its estimate) <= 1 ms.\n"
+      "Target: one query (retention + CV at 200 times, with its estimate) <= 1 ms.\n"
       "Example: aqueous bench rom --rom out/rom.h5 --preset coarse --queries 500 --out out/bench-rom");
   return {cmd, [=]() {
             const auto sc = opts->load();
@@ -83,8 +88,8 @@ Command add_bench_rom_command(CLI::App& bench) {
               // a query at random trained parameters (injection: redrawn until inside the chamber)
               auto draw = [&]() {
                 for (int tries = 0; tries < 1000; ++tries) {
-                  const TransportRequest r = random_trained_request(route_name, m, rng);
-                  ResolvedQuery rq = resolve_query(sc, m, r);
+                  const eye::TransportRequest r = rom::random_trained_request(route_name, m, rng);
+                  rom::ResolvedQuery rq = rom::resolve_query(sc, m, r);
                   enrichment->apply(rq.query);
                   if (route != rom::Route::injection) return rq.query;
                   try {

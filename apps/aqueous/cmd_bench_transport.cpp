@@ -8,12 +8,12 @@
 // resident memory is its own; dofs, steps and the integration time come from
 // the child's DIR/<route>/transport_summary.json.
 #include "child_process.hpp"
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "eye_cache.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "transport_step.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/eye/transport_run.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -45,21 +45,21 @@ Command add_bench_transport_command(CLI::App& bench) {
   cmd->footer(
       "Runs t* in [0, transport.t_star_end] with transport.n_times snapshot times (default 2 and 201) for each\n"
       "route in a child process; writes DIR/<route>/ and DIR/bench_transport.{csv,json}.\n"
-      "Target (issue 4): normal < 120 s and 4 GB per route on 2 cores.\n"
+      "Target: normal < 120 s and 4 GB per route on 2 cores.\n"
       "Example: aqueous bench transport --preset normal --out out/bench-transport");
   return {cmd, [=]() {
             const auto sc = opts->load();
             const auto route_list = split_comma_list(*routes);
             if (route_list.empty()) throw InputError("bench transport: --routes '" + *routes + "' names no route");
             for (const auto& route : route_list) {
-              TransportRequest r;
+              eye::TransportRequest r;
               r.route = route;
-              check_transport_request(sc, r);
+              eye::check_transport_request(sc, r);
             }
             const std::filesystem::path root = cache_root(*cache);
             {
               Stopwatch clock;
-              const EyeModel eye = load_or_build_eye(sc, root, opts->logger());
+              const eye::EyeModel eye = eye::load_or_build_eye(sc, root, opts->logger());
               std::printf("mesh + flow basis (%s): %s in %.1f s\n", sc.mesh_preset.c_str(),
                           eye.from_cache ? "from the cache" : "built", clock.seconds());
             }

@@ -1,7 +1,7 @@
 // aqueous compare-routes: the three delivery routes with equal dose (Figures 3-5).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "compare_routes.hpp"
+#include "aqueous/eye/compare_routes.hpp"
 
 #include <cstdio>
 
@@ -24,9 +24,9 @@ Command add_compare_routes_command(CLI::App& root) {
   return {cmd, [=]() {
             const auto sc = opts->load();
             const auto log = opts->logger();
-            const EyeModel eye =
-                load_or_build_eye(sc, cache_root(*cache), log);
-            const auto j = run_compare_routes(sc, eye, *snapshots, opts->out_dir, log);
+            const eye::EyeModel eye =
+                eye::load_or_build_eye(sc, cache_root(*cache), log);
+            const auto j = eye::run_compare_routes(sc, eye, *snapshots, opts->out_dir, log);
             std::printf("compare-routes (%s, preset %s, dose %.3g ug):\n", sc.name.c_str(), sc.mesh_preset.c_str(),
                         j["dose_ug"].get<double>());
             std::printf("  %-10s %12s %12s %14s %14s %12s\n", "route", "CV mean", "CV(t*=1)", "retention max",

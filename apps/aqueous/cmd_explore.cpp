@@ -1,5 +1,5 @@
 // aqueous explore: a reduced model over a grid of release timescale x source location
-// (issue 5 item 8), each point with its outputs and estimated errors; CSV + heat maps.
+//, each point with its outputs and estimated errors; CSV + heat maps.
 //
 // Grid spec: comma-separated axes "name=lo:hi:n[:log]", names timescale_s, location
 // (implant angle, deg), x_mm / y_mm / z_mm (injection point; unset coordinates from the
@@ -7,11 +7,16 @@
 // concentration and its t*, the time the AC mean stays above --target-ng-ml, the
 // retention maximum, and the estimates (relative L2 field error, max retention error).
 // Two threads, one evaluator each (an evaluator caches per flow and is not thread-safe).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "rom_session.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/eye/transport_run.hpp"
+#include "aqueous/rom/offline/full_order_setup.hpp"
+#include "aqueous/rom/offline/verification.hpp"
+#include "aqueous/rom/online/scenario_query.hpp"
+#include "aqueous/rom/rom_file.hpp"
 
 #include <omp.h>
 
@@ -116,7 +121,7 @@ Command add_explore_command(CLI::App& root) {
               int warnings = 0;
             };
             std::vector<Row> rows(n_points);
-            const double to_ng_ml = ng_ml_per_mol_m3(sc);
+            const double to_ng_ml = eye::ng_ml_per_mol_m3(sc);
             const int n_threads = std::min(2, omp_get_max_threads());
             std::vector<rom::RouteEvaluator> evaluators;
             for (int t = 0; t < n_threads; ++t) evaluators.push_back(model.evaluator(route));
@@ -125,7 +130,7 @@ Command add_explore_command(CLI::App& root) {
             for (long p = 0; p < n_points; ++p) {
               rom::RouteEvaluator& ev = evaluators[omp_get_thread_num()];
               Row& row = rows[p];
-              TransportRequest r;
+              eye::TransportRequest r;
               r.route = *route_name;
               Eigen::Vector3d x = sc.transport.injection_location_m * 1e3;
               long rest = p;
@@ -141,7 +146,7 @@ Command add_explore_command(CLI::App& root) {
               }
               if (route == rom::Route::injection) r.location = std::to_string(x.x()) + "," + std::to_string(x.y()) + "," + std::to_string(x.z());
               try {
-                ResolvedQuery rq = resolve_query(sc, m, r);
+                rom::ResolvedQuery rq = rom::resolve_query(sc, m, r);
                 rq.query.field = !*outputs_only;
                 const rom::QueryResult res = ev.evaluate(rq.query);
                 for (std::size_t k = 0; k < res.times_s.size(); ++k) {
@@ -158,7 +163,7 @@ Command add_explore_command(CLI::App& root) {
                     if (mean_ac >= *target && prev >= *target) row.above += dt;
                   }
                 }
-                row.cv = time_mean_after_first(res.times_s, res.cv);
+                row.cv = eye::time_mean_after_first(res.times_s, res.cv);
                 row.est = res.relative_field_error;
                 for (double e : res.retention_error) row.est_ret = std::max(row.est_ret, e);
                 row.warnings = static_cast<int>(res.warnings.size());

@@ -1,7 +1,8 @@
 // aqueous flow: steady aqueous-humour flow, eqs. (1)-(2), with its affine basis.
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "pipeline.hpp"
+#include "aqueous/eye/steps.hpp"
+#include "reports.hpp"
 
 #include <cstdio>
 
@@ -11,7 +12,7 @@ Command add_flow_command(CLI::App& root) {
   auto* cmd = root.add_subcommand("flow", "steady flow, eqs. (1)-(2): Stokes-Brinkman + Boussinesq, Taylor-Hood P2-P1");
   auto opts = std::make_shared<ScenarioOptions>();
   auto posture = std::make_shared<std::string>();
-  auto flow = std::make_shared<FlowOptions>();
+  auto flow = std::make_shared<eye::FlowOptions>();
   add_scenario_options(*cmd, *opts);
   cmd->add_option("--posture", *posture, "gravity: upright (-x), supine (-z) or gx,gy,gz (sets fluid.posture)");
   cmd->add_flag("--navier-stokes", flow->navier_stokes,
@@ -44,11 +45,11 @@ Command add_flow_command(CLI::App& root) {
                                sc.raw.at("fluid.episcleral_venous_pressure_mmHg") +
                                ": --calibrate-tm needs it below fluid.iop_mmHg (" + sc.raw.at("fluid.iop_mmHg") + ")");
             const auto log = o.logger();
-            const auto mesh = run_mesh_step(sc, o.out_dir, "", log);
+            const auto mesh = eye::run_mesh_step(sc, o.out_dir, "", log);
             print_mesh_report(mesh);
-            const auto heat = run_heat_step(sc, mesh, o.out_dir, log);
+            const auto heat = eye::run_heat_step(sc, mesh, o.out_dir, log);
             print_heat_report(heat);
-            const auto f = run_flow_step(sc, mesh, heat, *flow, o.out_dir, log);
+            const auto f = eye::run_flow_step(sc, mesh, heat, *flow, o.out_dir, log);
             print_flow_report(f);
             std::printf("flow: wrote %s/flow.h5, flow.xdmf and flow_summary.json\n", o.out_dir.c_str());
             return 0;

@@ -1,6 +1,7 @@
 // aqueous heat: steady temperature of eq. (3) on the scenario's mesh.
 #include "common_options.hpp"
-#include "pipeline.hpp"
+#include "aqueous/eye/steps.hpp"
+#include "reports.hpp"
 
 #include <cstdio>
 
@@ -19,9 +20,9 @@ Command add_heat_command(CLI::App& root) {
   return {cmd, [opts, reuse]() {
             const auto sc = opts->load();
             const auto log = opts->logger();
-            const auto mesh = run_mesh_step(sc, opts->out_dir, *reuse, log);
+            const auto mesh = eye::run_mesh_step(sc, opts->out_dir, *reuse, log);
             print_mesh_report(mesh);
-            const auto heat = run_heat_step(sc, mesh, opts->out_dir, log);
+            const auto heat = eye::run_heat_step(sc, mesh, opts->out_dir, log);
             print_heat_report(heat);
             std::printf("heat: wrote %s/heat.h5, heat.xdmf and heat_summary.json\n", opts->out_dir.c_str());
             return 0;

@@ -1,6 +1,7 @@
 // aqueous mesh: the Gmsh/OpenCASCADE mesh of a scenario's anterior segment.
 #include "common_options.hpp"
-#include "pipeline.hpp"
+#include "aqueous/eye/steps.hpp"
+#include "reports.hpp"
 
 #include <cstdio>
 
@@ -17,7 +18,7 @@ Command add_mesh_command(CLI::App& root) {
       "Example: aqueous mesh --config paper --preset tiny --out out/mesh-tiny");
   return {cmd, [opts]() {
             const auto sc = opts->load();
-            const auto step = run_mesh_step(sc, opts->out_dir, "", opts->logger());
+            const auto step = eye::run_mesh_step(sc, opts->out_dir, "", opts->logger());
             print_mesh_report(step);
             std::printf("mesh: wrote %s/mesh.msh and mesh_summary.json\n", opts->out_dir.c_str());
             return 0;

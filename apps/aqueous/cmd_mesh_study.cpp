@@ -11,13 +11,13 @@
 //
 // % difference: 100 (phi_k - phi_(k-1)) / phi_k, relative to the finer of the
 // two presets, the way the paper's Table 2 is computed (36.053 vs 35.621: 1.19 %).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
-#include "fem/richardson.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "mesh/mesh_sizing.hpp"
+#include "aqueous/fem/richardson.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/mesh/mesh_sizing.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,10 +1,15 @@
-// aqueous query: one online evaluation of a reduced model (issue 5 item 8), or --info.
-#include "common/error.hpp"
+// aqueous query: one online evaluation of a reduced model, or --info.
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/field_output.hpp"
-#include "io/json_output.hpp"
-#include "rom_session.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/field_output.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/eye/transport_run.hpp"
+#include "aqueous/rom/offline/full_order_setup.hpp"
+#include "aqueous/rom/offline/verification.hpp"
+#include "aqueous/rom/online/scenario_query.hpp"
+#include "aqueous/rom/rom_file.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -12,22 +17,11 @@
 
 namespace aqueous::app {
 
-/// Refuses parameters far outside the trained range (hard limit: a factor 10 in the
-/// timescale); within that, outside the trained range, the evaluator warns.
-void check_hard_range(const rom::RouteModel& m, const rom::Query& q) {
-  if (m.route == rom::Route::injection) return;
-  const double lo = m.trained.timescale_min_s, hi = m.trained.timescale_max_s;
-  if (lo > 0 && (q.timescale_s < lo / 10 || q.timescale_s > hi * 10))
-    throw InputError("--timescale-s " + std::to_string(q.timescale_s) + ": outside the hard range [" +
-                     std::to_string(lo / 10) + ", " + std::to_string(hi * 10) + "] s of this model (trained on [" +
-                     std::to_string(lo) + ", " + std::to_string(hi) + "])");
-}
-
 Command add_query_command(CLI::App& root) {
   auto* cmd = root.add_subcommand("query", "evaluate a reduced model at one parameter point (milliseconds), or print its --info");
   auto opts = std::make_shared<ScenarioOptions>();
   auto rom_path = std::make_shared<std::string>();
-  auto request = std::make_shared<TransportRequest>();
+  auto request = std::make_shared<eye::TransportRequest>();
   auto timescale = std::make_shared<double>(-1.0);
   auto info = std::make_shared<bool>(false);
   auto no_estimate = std::make_shared<bool>(false);
@@ -58,13 +52,13 @@ Command add_query_command(CLI::App& root) {
               return 0;
             }
             if (request->route.empty()) throw InputError("--route is required (or --info)");
-            TransportRequest r = *request;
+            eye::TransportRequest r = *request;
             if (*timescale != -1.0) r.timescale_s = *timescale;
             const auto sc = opts->load();
             const rom::Route route = rom::route_from_string(r.route, "--route");
             const rom::RouteModel& m = model.route(route);
-            ResolvedQuery rq = resolve_query(sc, m, r);
-            check_hard_range(m, rq.query);
+            rom::ResolvedQuery rq = rom::resolve_query(sc, m, r);
+            rom::check_hard_range(m, rq.query);
             rq.query.estimate = !*no_estimate;
             enrichment->apply(rq.query);
             if (*fields && opts->out_dir.empty()) throw InputError("--fields needs --out");
@@ -73,51 +67,28 @@ Command add_query_command(CLI::App& root) {
             rq.query.keep_states = *fields;
             rom::RouteEvaluator ev = model.evaluator(route);
             const rom::QueryResult res = ev.evaluate(rq.query);
-            const auto rows = rom_metrics(sc, res, rq.t_char_s, rq.query.dose);
-            std::size_t peak = 0;
-            for (std::size_t k = 0; k < rows.size(); ++k)
-              if (rows[k][5] > rows[peak][5]) peak = k;
-            nlohmann::json j = {{"route", r.route},
-                                {"timescale_s", rq.query.timescale_s},
-                                {"location", rq.location_text},
-                                {"t_char_s", rq.t_char_s},
-                                {"rank", m.rank()},
-                                {"solve_ms", res.solve_s * 1e3},
-                                {"peak_mean_ac_ng_ml", rows[peak][5]},
-                                {"t_star_of_peak", rows[peak][1]},
-                                {"cv_time_mean", time_mean_after_first(res.times_s, res.cv)},
-                                {"final", {{"retention", rows.back()[2]}, {"cleared", rows.back()[3]},
-                                           {"in_source", rows.back()[4]}, {"cv", rows.back()[10]}}},
-                                {"mass_balance_error", res.mass_balance_error},
-                                {"warnings", res.warnings}};
-            if (res.estimated) {
-              double ret_err = 0, cv_err = 0;
-              for (double e : res.retention_error) ret_err = std::max(ret_err, e);
-              for (double e : res.cv_error) cv_err = std::max(cv_err, e);
-              j["error_estimate"] = {{"relative_l2_field", res.relative_field_error},
-                                     {"max_retention", ret_err},
-                                     {"max_cv", cv_err},
-                                     {"initial_field", res.initial_error}};
-            }
+            const rom::QueryMetrics metrics = rom::query_metrics(sc, res, rq.t_char_s, rq.query.dose);
+            const nlohmann::json j = rom::query_summary(m, r, rq, res, metrics);
             for (const auto& w : res.warnings) std::fprintf(stderr, "aqueous query: warning: %s\n", w.c_str());
             if (!opts->out_dir.empty()) {
               io::ensure_output_dir(opts->out_dir);
-              std::vector<std::string> header = kMetricsHeader;
+              std::vector<std::string> header = eye::kMetricsHeader;
               header.push_back("error_estimate");
               header.push_back("cv_error_estimate");
               io::CsvWriter csv(std::filesystem::path(opts->out_dir) / "metrics.csv", header, 10);
-              for (std::size_t k = 0; k < rows.size(); ++k) {
-                std::vector<double> row(rows[k].begin(), rows[k].end() - 1);
-                row.push_back(res.estimated ? res.retention_error[k] : std::nan(""));
-                row.push_back(res.estimated ? res.cv_error[k] : std::nan(""));
+              for (std::size_t k = 0; k < metrics.rows.size(); ++k) {
+                const auto columns = metrics.rows[k].columns();
+                std::vector<double> row(columns.begin(), columns.end());
+                row.push_back(metrics.retention_error[k]);
+                row.push_back(metrics.cv_error[k]);
                 csv.add_row(std::span<const double>(row));
               }
               csv.commit();
               io::write_json_atomic(std::filesystem::path(opts->out_dir) / "query.json", j);
               if (*fields) {  // the reduced solution on the mesh, for ParaView
-                const mesh::Mesh mesh = mesh_from_rom(model.mesh);
+                const mesh::Mesh mesh = rom::mesh_from_rom(model.mesh);
                 const Eigen::MatrixXd c = ev.reconstruct(res);
-                const double to_ng_ml = ng_ml_per_mol_m3(sc);
+                const double to_ng_ml = eye::ng_ml_per_mol_m3(sc);
                 io::FieldWriter out(std::filesystem::path(opts->out_dir) / "rom_fields", mesh);
                 out.add_series({"concentration_ng_ml", "ng/mL", io::FieldLocation::vertices, 1});
                 for (Eigen::Index k = 0; k < c.cols(); ++k) {

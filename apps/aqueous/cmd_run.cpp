@@ -1,11 +1,12 @@
 // aqueous run: a scenario end to end: mesh, heat (eq. 3), flow (eqs. 1-2) and
 // the three delivery routes with equal dose (eqs. 4-7, Figures 3-5).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "compare_routes.hpp"
-#include "eye_cache.hpp"
-#include "io/json_output.hpp"
-#include "pipeline.hpp"
+#include "aqueous/eye/compare_routes.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/eye/steps.hpp"
+#include "reports.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -30,19 +31,19 @@ Command add_run_command(CLI::App& root) {
                         sc.mesh_preset.c_str());
             nlohmann::json summary = {{"scenario", sc.name}, {"scenario_files", sc.files}, {"parameters", sc.raw}};
             {  // the flow's factorisation is freed before the transport runs
-              const auto mesh = run_mesh_step(sc, opts->out_dir, "", log);
+              const auto mesh = eye::run_mesh_step(sc, opts->out_dir, "", log);
               print_mesh_report(mesh);
-              const auto heat = run_heat_step(sc, mesh, opts->out_dir, log);
+              const auto heat = eye::run_heat_step(sc, mesh, opts->out_dir, log);
               print_heat_report(heat);
-              const auto flow = run_flow_step(sc, mesh, heat, FlowOptions{}, opts->out_dir, log);
+              const auto flow = eye::run_flow_step(sc, mesh, heat, eye::FlowOptions{}, opts->out_dir, log);
               print_flow_report(flow);
               summary["mesh"] = mesh.summary;
               summary["heat"] = heat.summary;
               summary["flow"] = flow.summary;
             }
             const std::filesystem::path out(opts->out_dir);
-            const EyeModel eye = load_eye(sc, out / "mesh.msh", out / "flow.h5");
-            const auto routes = run_compare_routes(sc, eye, /*snapshots=*/false, (out / "routes").string(), log);
+            const eye::EyeModel eye = eye::load_eye(sc, out / "mesh.msh", out / "flow.h5");
+            const auto routes = eye::run_compare_routes(sc, eye, /*snapshots=*/false, (out / "routes").string(), log);
             for (const char* r : {"injection", "implant", "lens"}) {
               const auto& x = routes["routes"][r];
               std::printf("transport %-9s: CV mean %.4f, retention max %.4g at t* = %.3f, mean AC %.4g ng/mL\n", r,

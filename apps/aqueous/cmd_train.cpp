@@ -1,10 +1,11 @@
-// aqueous train: full-order snapshots -> POD-Galerkin reduced models of the routes (issue 5).
-#include "common/error.hpp"
+// aqueous train: full-order snapshots -> POD-Galerkin reduced models of the routes.
+#include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
-#include "io/atomic_file.hpp"
-#include "io/json_output.hpp"
-#include "rom_training.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/json_output.hpp"
+#include "aqueous/rom/offline/greedy_training.hpp"
+#include "aqueous/rom/rom_file.hpp"
 
 #include <cstdio>
 
@@ -13,7 +14,7 @@ namespace aqueous::app {
 Command add_train_command(CLI::App& root) {
   auto* cmd = root.add_subcommand("train", "greedy training of POD-Galerkin reduced models from full-order transport runs");
   auto opts = std::make_shared<ScenarioOptions>();
-  auto s = std::make_shared<TrainSettings>();
+  auto s = std::make_shared<rom::TrainSettings>();
   auto routes = std::make_shared<std::string>("injection,implant,lens");
   auto cache = std::make_shared<std::string>();
   auto work = std::make_shared<std::string>();
@@ -59,7 +60,7 @@ Command add_train_command(CLI::App& root) {
       "and writes the ROM file, <out>.train.json and <out>.singular_values.csv (POD decay per route).\n"
       "Example: aqueous train --config paper --preset coarse --routes implant,lens --out out/rom.h5");
   return {cmd, [=]() {
-            TrainSettings t = *s;
+            rom::TrainSettings t = *s;
             t.routes = split_comma_list(*routes);
             if (t.routes.empty()) throw InputError("--routes '" + *routes + "' names no route");
             for (const auto& r : t.routes) rom::route_from_string(r, "--routes");
@@ -77,9 +78,9 @@ Command add_train_command(CLI::App& root) {
             const auto sc = opts->load();
             const auto log = opts->logger();
             Stopwatch clock;
-            const FullOrderSetup fo = make_full_order_setup(sc, cache_root(*cache), log);
+            const rom::FullOrderSetup fo = rom::make_full_order_setup(sc, cache_root(*cache), log);
             nlohmann::json report;
-            rom::ReducedModel model = train_reduced_model(sc, fo, t, log, report);
+            rom::ReducedModel model = rom::train_reduced_model(sc, fo, t, log, report);
             if (*update && std::filesystem::exists(out)) {
               rom::ReducedModel previous = rom::read_rom_file(out, fo.eye.mesh_checksum);
               for (auto& r : model.routes) previous.set_route(std::move(r));

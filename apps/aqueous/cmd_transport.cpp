@@ -1,14 +1,14 @@
 // aqueous transport: one full-order drug-transport run, eqs. (4)-(7).
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "eye_cache.hpp"
-#include "transport_step.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/eye/transport_run.hpp"
 
 #include <cstdio>
 
 namespace aqueous::app {
 
-void add_transport_request_options(CLI::App& cmd, TransportRequest& request, std::shared_ptr<double> timescale) {
+void add_transport_request_options(CLI::App& cmd, eye::TransportRequest& request, std::shared_ptr<double> timescale) {
   cmd.add_option("--timescale-s", *timescale, "release timescale [s]: 1/gamma of eq. (5) (implant) or tau of eq. (6) (lens)");
   cmd.add_option("--location", request.location,
                  "source location: implant angle [deg] along the iridocorneal angle (0 = inferior, + nasal);\n"
@@ -18,7 +18,7 @@ void add_transport_request_options(CLI::App& cmd, TransportRequest& request, std
 Command add_transport_command(CLI::App& root) {
   auto* cmd = root.add_subcommand("transport", "transient drug transport, eqs. (4)-(7), for one delivery route");
   auto opts = std::make_shared<ScenarioOptions>();
-  auto request = std::make_shared<TransportRequest>();
+  auto request = std::make_shared<eye::TransportRequest>();
   auto timescale = std::make_shared<double>(-1.0);
   auto cache = std::make_shared<std::string>();
   auto msh = std::make_shared<std::string>();
@@ -42,25 +42,25 @@ Command add_transport_command(CLI::App& root) {
       "Figures: /usr/bin/python3 scripts/figures.py DIR\n"
       "Example: aqueous transport --config paper --preset coarse --route implant --timescale-s 2.6e6 --location 30 --out out/implant");
   return {cmd, [=]() {
-            TransportRequest r = *request;
+            eye::TransportRequest r = *request;
             if (*timescale != -1.0) r.timescale_s = *timescale;
             r.write_snapshots = !*no_snapshots;
             const auto sc = opts->load();
-            check_transport_request(sc, r);  // before any mesh or output
+            eye::check_transport_request(sc, r);  // before any mesh or output
             if (msh->empty() != flow->empty()) throw InputError("--mesh and --flow go together");
             const auto log = opts->logger();
-            const EyeModel eye = msh->empty()
-                                     ? load_or_build_eye(sc, cache_root(*cache), log)
-                                     : load_eye(sc, *msh, *flow);
-            const TransportStep s = run_transport_step(sc, eye, r, opts->out_dir, log);
+            const eye::EyeModel eye = msh->empty()
+                                     ? eye::load_or_build_eye(sc, cache_root(*cache), log)
+                                     : eye::load_eye(sc, *msh, *flow);
+            const eye::TransportRun s = eye::run_transport(sc, eye, r, opts->out_dir, log);
             const auto& j = s.summary;
             std::printf("transport %s: %d dofs, D = %.3e m^2/s, t_char = %.4g s, %ld steps, %.1f s\n", r.route.c_str(),
                         j["n_dofs"].get<int>(), j["D_m2_s"].get<double>(), j["t_char_s"].get<double>(),
                         j["steps"].get<long>(), j["wall_s"].get<double>());
             std::printf("  peak AC mean %.4g ng/mL at t* = %.3f; at t* = %.2f: retention %.4f, cleared %.4f, in source %.4f, CV %.4f\n",
                         j["peak_mean_ac_ng_ml"].get<double>(), j["t_star_of_peak"].get<double>(),
-                        s.metrics.back()[1], s.metrics.back()[2], s.metrics.back()[3], s.metrics.back()[4],
-                        s.metrics.back()[10]);
+                        s.metrics.back().t_star, s.metrics.back().retention, s.metrics.back().cleared,
+                        s.metrics.back().in_source, s.metrics.back().cv);
             std::printf("  mass balance max rel. error %.2e; wrote %s/transport.h5, transport.xdmf, metrics.csv, transport_summary.json\n",
                         j["mass_balance_max_rel_error"].get<double>(), opts->out_dir.c_str());
             return 0;

@@ -1,7 +1,9 @@
 #include "common_options.hpp"
 
-#include <sys/resource.h>
+#include "aqueous/common/error.hpp"
+#include "aqueous/eye/eye_model.hpp"
 
+#include <cmath>
 #include <iostream>
 
 namespace aqueous::app {
@@ -28,10 +30,35 @@ std::function<void(const std::string&)> ScenarioOptions::logger() const {
   return [](const std::string& msg) { std::cerr << "  " << msg << std::endl; };
 }
 
-double peak_rss_mb() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+void add_cache_option(CLI::App& cmd, std::string& cache) {
+  cmd.add_option("--cache", cache, "cache folder of meshes and flow bases (default $AQUEOUS_CACHE or ~/.cache/aqueous)");
+}
+
+std::filesystem::path cache_root(const std::string& cache_option) {
+  return cache_option.empty() ? eye::default_cache_root() : std::filesystem::path(cache_option);
+}
+
+std::shared_ptr<EnrichmentFlags> add_enrichment_options(CLI::App& cmd, const std::string& what) {
+  auto f = std::make_shared<EnrichmentFlags>();
+  cmd.add_flag("--enrich-field", f->enrich_field, "injection: " + what + " the field in span(basis, c0) (docs/rom.md)");
+  cmd.add_option("--enrichment-vectors", f->vectors, "with --enrich-field: c0 and the next local Krylov vectors")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 20));
+  return f;
+}
+
+std::array<double, 2> parse_range(const std::string& text, const std::string& key) {
+  const auto colon = text.find(':');
+  try {
+    if (colon != std::string::npos) {
+      std::size_t u1 = 0, u2 = 0;
+      const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+      const double lo = std::stod(a, &u1), hi = std::stod(b, &u2);
+      if (u1 == a.size() && u2 == b.size() && std::isfinite(lo) && std::isfinite(hi) && lo < hi) return {lo, hi};
+    }
+  } catch (const std::logic_error&) {
+  }
+  throw InputError(key + " '" + text + "': expected lo:hi with lo < hi");
 }
 
 }  // namespace aqueous::app

@@ -1,12 +1,17 @@
 #pragma once
-// Options shared by the subcommands that run a scenario, and the small pieces
-// every subcommand uses: echo of the options, progress on stderr, timing.
-#include "scenario/scenario.hpp"
+// Options shared by the subcommands (scenario, cache, ROM enrichment, ranges) and the
+// subcommand registry. The library does the work (fullorder/eye, rom/); these turn
+// options into its plain inputs.
+#include "aqueous/common/progress.hpp"
+#include "aqueous/rom/route_model.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <CLI/CLI.hpp>
 
-#include <chrono>
+#include <array>
+#include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,18 +33,22 @@ struct ScenarioOptions {
 /// Adds --config, --preset, --set, --out (required if out_required) and --quiet.
 void add_scenario_options(CLI::App& cmd, ScenarioOptions& opts, bool out_required = true);
 
-/// Wall-clock stopwatch [s].
-class Stopwatch {
-public:
-  double seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
+/// The --cache option of every command that builds or reads the eye cache, and its value
+/// (an empty option: eye::default_cache_root()).
+void add_cache_option(CLI::App& cmd, std::string& cache);
+std::filesystem::path cache_root(const std::string& cache_option);
 
-/// Peak resident set size of this process [MB].
-double peak_rss_mb();
+/// --enrich-field and the enrichment vectors (query, verify, bench rom; rom/injection_enrichment.hpp).
+struct EnrichmentFlags {
+  bool enrich_field = false;
+  int vectors = 1;
+  void apply(rom::Query& q) const { q.enrich_field = enrich_field, q.enrichment_vectors = vectors; }
+};
+/// Adds --enrich-field and --enrichment-vectors; `what` completes the flag's help.
+std::shared_ptr<EnrichmentFlags> add_enrichment_options(CLI::App& cmd, const std::string& what);
+
+/// "lo:hi" -> {lo, hi}. @throws InputError naming key.
+std::array<double, 2> parse_range(const std::string& text, const std::string& key);
 
 /// A subcommand: its parser and what to run once parsed (returns exit code).
 struct Command {

@@ -1,7 +1,7 @@
 // aqueous — command-line entry point. Each subcommand lives in cmd_<name>.cpp;
 // this file only dispatches and turns errors into one line and an exit code:
 //   0 success, 2 bad input or a solver failure the user can act on, 1 internal error.
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "common_options.hpp"
 
 #include <CLI/CLI.hpp>

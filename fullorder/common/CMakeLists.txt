@@ -1,2 +1,3 @@
 target_sources(aqueous_fullorder PRIVATE
+  progress.cpp
 )

@@ -1,8 +1,8 @@
 // Parallel cell loops, face loops and the standard scalar forms (1)-(5) of
 // assembly.hpp.
-#include "fem/assembly.hpp"
+#include "aqueous/fem/assembly.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <algorithm>
 #include <atomic>

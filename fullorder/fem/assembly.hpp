@@ -16,8 +16,8 @@
 //   (5) Neumann load    n(v)   = int_Gamma g v ds
 // Quadrature degrees default to the exact degree for constant coefficients:
 // 2(p-1) for (1), 2p for (2) and (4), and 2p+1 for (3) and (5) with general f, g.
-#include "fem/cell_values.hpp"
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/cell_values.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
 #include <Eigen/SparseCore>
 

@@ -1,7 +1,7 @@
 // Mapping of reference shape functions to affine tetrahedra and triangles.
-#include "fem/cell_values.hpp"
+#include "aqueous/fem/cell_values.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>

@@ -8,9 +8,9 @@
 // x(xi) = a + xi (b-a) + eta (c-a) with area element |(b-a) x (c-a)|.
 // Reference tables (values, reference gradients) are computed once per object;
 // reinit() only does the mapping. One object per thread.
-#include "fem/fe_space.hpp"
-#include "fem/lagrange.hpp"
-#include "fem/quadrature.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/lagrange.hpp"
+#include "aqueous/fem/quadrature.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Dirichlet dofs on tagged faces and their symmetric elimination.
-#include "fem/dirichlet.hpp"
+#include "aqueous/fem/dirichlet.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <algorithm>
 #include <string>

@@ -7,7 +7,7 @@
 // which keeps an SPD matrix SPD and a symmetric one symmetric. The matrix
 // change depends only on the dofs, so a time loop applies it once to the
 // matrix and corrects every new right-hand side with apply_dirichlet_rhs.
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
 #include <Eigen/SparseCore>
 

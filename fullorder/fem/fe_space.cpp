@@ -1,8 +1,8 @@
 // Dof numbering of the continuous P1/P2 space: vertices, then unique edges.
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
-#include "common/error.hpp"
-#include "fem/lagrange.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/lagrange.hpp"
 
 #include <algorithm>
 #include <cstdint>

@@ -9,7 +9,7 @@
 // lexicographically. Local orders follow fem/lagrange.hpp (vertices, then
 // edges in VTK order). Vector-valued spaces are built from several scalar
 // spaces by the caller (block offsets), not here.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <Eigen/Core>
 

@@ -1,8 +1,8 @@
 // P1/P2 Lagrange bases on the reference simplices, written once in
 // barycentric form for dimension 2 and 3.
-#include "fem/lagrange.hpp"
+#include "aqueous/fem/lagrange.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <span>
 #include <string>

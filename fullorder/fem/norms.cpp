@@ -1,8 +1,8 @@
 // Norms, errors and integrals of FE fields and functions by cell/face quadrature.
-#include "fem/norms.hpp"
+#include "aqueous/fem/norms.hpp"
 
-#include "fem/assembly.hpp"
-#include "fem/cell_values.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/cell_values.hpp"
 
 #include <algorithm>
 #include <cmath>

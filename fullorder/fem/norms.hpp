@@ -7,7 +7,7 @@
 //   int_Omega_r u dx,   int_Gamma_t u ds,   int_Omega_r f dx
 // Quadrature: exact (2p) for norms of the field itself; 2p+3 by default
 // against a general exact solution (quadrature_degree = -1).
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
 #include <Eigen/Core>
 

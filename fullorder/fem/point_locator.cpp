@@ -1,8 +1,8 @@
 // Bucket-grid point location in tetrahedral meshes and point evaluation.
-#include "fem/point_locator.hpp"
+#include "aqueous/fem/point_locator.hpp"
 
-#include "common/error.hpp"
-#include "fem/lagrange.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/lagrange.hpp"
 
 #include <Eigen/LU>
 

@@ -5,8 +5,8 @@
 // bucket lists the cells whose bounding box overlaps it (bucket side ~ the
 // mean cell bounding-box size, so a query tests a handful of cells). A point is
 // in cell c when all four barycentric coordinates are >= -tol.
-#include "fem/fe_space.hpp"
-#include "mesh/mesh.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <Eigen/Core>
 

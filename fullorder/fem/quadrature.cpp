@@ -1,8 +1,8 @@
 // Quadrature rules on the reference triangle and tetrahedron: symmetric
 // positive-weight tables and the collapsed Gauss-Jacobi conical product.
-#include "fem/quadrature.hpp"
+#include "aqueous/fem/quadrature.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Eigenvalues>
 

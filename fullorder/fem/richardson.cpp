@@ -1,7 +1,7 @@
 // Observed order and Richardson extrapolation (see richardson.hpp).
-#include "fem/richardson.hpp"
+#include "aqueous/fem/richardson.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cmath>
 

@@ -4,4 +4,5 @@ target_sources(aqueous_fullorder PRIVATE
   hdf5_file.cpp
   field_output.cpp
   json_output.cpp
+  snapshot_file.cpp
 )

@@ -1,7 +1,7 @@
 // Temporary-then-rename output files; see atomic_file.hpp.
-#include "io/atomic_file.hpp"
+#include "aqueous/io/atomic_file.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

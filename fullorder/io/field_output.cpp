@@ -1,7 +1,7 @@
 // Mesh + fields to HDF5 with an XDMF 3 sidecar; see field_output.hpp for the layout.
-#include "io/field_output.hpp"
+#include "aqueous/io/field_output.hpp"
 
-#include "io/atomic_file.hpp"
+#include "aqueous/io/atomic_file.hpp"
 
 #include <algorithm>
 #include <charconv>

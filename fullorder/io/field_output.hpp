@@ -25,8 +25,8 @@
 //
 // Not yet: time series of plane samples, face (boundary) grids in the XDMF,
 // reading a Mesh back from a field file.
-#include "io/hdf5_file.hpp"
-#include "mesh/mesh.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <Eigen/Core>
 

@@ -6,10 +6,10 @@
 //
 // Files are written with format bounds (v1.8, v1.8): readable by any HDF5 >= 1.8
 // (ParaView, h5py), and attributes may exceed 64 KiB (dense storage).
-#include "io/hdf5_file.hpp"
+#include "aqueous/io/hdf5_file.hpp"
 
-#include "common/error.hpp"
-#include "io/atomic_file.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/atomic_file.hpp"
 
 #include <hdf5.h>
 

@@ -1,7 +1,7 @@
 // Atomic JSON and CSV output; see json_output.hpp.
-#include "io/json_output.hpp"
+#include "aqueous/io/json_output.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // Summaries (JSON) and tables (CSV), written atomically (atomic_file.hpp).
-#include "io/atomic_file.hpp"
+#include "aqueous/io/atomic_file.hpp"
 
 #include <nlohmann/json.hpp>
 

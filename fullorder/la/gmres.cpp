@@ -1,7 +1,7 @@
 // Restarted right-preconditioned GMRES(m), see gmres.hpp.
-#include "la/gmres.hpp"
+#include "aqueous/la/gmres.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Dense>
 

@@ -1,7 +1,7 @@
 // Saddle-point solvers: bordered UMFPACK LU and Schur-complement PCG (see saddle_point.hpp).
-#include "la/saddle_point.hpp"
+#include "aqueous/la/saddle_point.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>

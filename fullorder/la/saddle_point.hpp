@@ -39,7 +39,7 @@
 //                            the iterations (eye, coarse: 75 instead of up to
 //                            133) and agrees with solve() to the tolerance.
 // Both factorise once and solve any number of right-hand sides.
-#include "la/sparse_solver.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

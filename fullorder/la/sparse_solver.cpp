@@ -1,7 +1,7 @@
 // CHOLMOD (supernodal LLT) and UMFPACK (LU) behind the SpdSolver / LuSolver pimpls.
-#include "la/sparse_solver.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/CholmodSupport>
 #include <Eigen/UmfPackSupport>

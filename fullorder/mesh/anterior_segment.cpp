@@ -3,11 +3,11 @@
 // The CAD model is built in millimetres (OpenCASCADE tolerances are absolute and
 // suit mm-sized parts); the Mesh and the MSH file are in metres
 // (Mesh.ScalingFactor = 1e-3 on output).
-#include "mesh/anterior_segment.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
 
-#include "common/error.hpp"
-#include "mesh/boundary_tags.hpp"
-#include "mesh/gmsh_session.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/mesh/boundary_tags.hpp"
+#include "aqueous/mesh/gmsh_session.hpp"
 
 #include <gmsh.h>
 

@@ -19,11 +19,11 @@
 //
 // Not implemented: curved (convex) iris, rounded angle, curved rod, higher-order
 // geometry (elements are linear; P2 nodes are added later on straight edges).
-#include "mesh/anterior_segment_geometry.hpp"
-#include "mesh/anterior_segment_params.hpp"
-#include "mesh/gmsh_io.hpp"
-#include "mesh/mesh.hpp"
-#include "mesh/mesh_sizing.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/anterior_segment_params.hpp"
+#include "aqueous/mesh/gmsh_io.hpp"
+#include "aqueous/mesh/mesh.hpp"
+#include "aqueous/mesh/mesh_sizing.hpp"
 
 #include <array>
 #include <functional>

@@ -1,8 +1,8 @@
 // Closed-form geometry of the anterior segment: validation, R_cb, exact volumes
 // and areas (formulas in docs/geometry.md and anterior_segment_geometry.hpp).
-#include "mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <algorithm>
 #include <cmath>

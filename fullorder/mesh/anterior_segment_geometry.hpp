@@ -13,7 +13,7 @@
 //   TM       r in [r0 - w, r0], 0 <= z <= z_cor(r)
 // Volumes and areas are exact spherical-cap/zone integrals, used by the tests and
 // by the ROM as reference values.
-#include "mesh/anterior_segment_params.hpp"
+#include "aqueous/mesh/anterior_segment_params.hpp"
 
 #include <Eigen/Core>
 

@@ -1,5 +1,5 @@
 // Outer boundary extraction and tag coverage check (see boundary_tags.hpp).
-#include "mesh/boundary_tags.hpp"
+#include "aqueous/mesh/boundary_tags.hpp"
 
 #include <algorithm>
 #include <map>

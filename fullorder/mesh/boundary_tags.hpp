@@ -1,6 +1,6 @@
 #pragma once
 // Outer boundary of a tetrahedral mesh and a check that it is fully tagged.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <array>
 #include <span>

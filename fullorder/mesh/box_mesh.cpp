@@ -7,9 +7,9 @@
 // lying in a side plane, listed in mesh.faces with outward normal
 // ((b-a) x (c-a) points out of the box) and tagged 1..6 in the order
 // xmin, xmax, ymin, ymax, zmin, zmax.
-#include "mesh/box_mesh.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 

@@ -1,6 +1,6 @@
 #pragma once
 // Structured tetrahedral meshes of boxes, for tests and verification studies.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 namespace aqueous::mesh {
 

@@ -1,8 +1,8 @@
 // Reading Gmsh MSH files (see gmsh_io.hpp).
-#include "mesh/gmsh_io.hpp"
+#include "aqueous/mesh/gmsh_io.hpp"
 
-#include "common/error.hpp"
-#include "mesh/gmsh_session.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/mesh/gmsh_session.hpp"
 
 #include <gmsh.h>
 

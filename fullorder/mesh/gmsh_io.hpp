@@ -1,6 +1,6 @@
 #pragma once
 // Reading Gmsh MSH files into a Mesh (the Gmsh calls stay in gmsh_io.cpp).
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <string>
 

@@ -1,7 +1,7 @@
 // Scoped Gmsh session and Gmsh model -> Mesh conversion (internal).
-#include "mesh/gmsh_session.hpp"
+#include "aqueous/mesh/gmsh_session.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gmsh.h>
 

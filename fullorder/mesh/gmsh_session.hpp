@@ -2,7 +2,7 @@
 // Internal to fullorder/mesh: a scoped Gmsh API session and the conversion of the
 // current Gmsh model's mesh into our Mesh. Declared without <gmsh.h> so only the
 // .cpp files of this folder see Gmsh.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <functional>
 #include <mutex>

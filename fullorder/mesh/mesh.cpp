@@ -1,7 +1,7 @@
 // Mesh lookups and measures (volumes of tetrahedra, areas of triangles).
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 

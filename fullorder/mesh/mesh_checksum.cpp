@@ -1,5 +1,5 @@
 // FNV-1a 64 fingerprint of a mesh (see mesh_checksum.hpp).
-#include "mesh/mesh_checksum.hpp"
+#include "aqueous/mesh/mesh_checksum.hpp"
 
 #include <cstdint>
 #include <cstdio>

@@ -5,7 +5,7 @@
 // FNV-1a 64 over the vertex coordinates (bit patterns), the cells and their
 // region tags; faces are not included (the same cells with other boundary
 // tags give the same dof numbering). Written as 16 lower-case hex digits.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <string>
 

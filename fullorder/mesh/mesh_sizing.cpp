@@ -1,7 +1,7 @@
 // Mesh-size presets and the analytic size function (see mesh_sizing.hpp).
-#include "mesh/mesh_sizing.hpp"
+#include "aqueous/mesh/mesh_sizing.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 

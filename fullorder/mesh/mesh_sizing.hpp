@@ -17,7 +17,7 @@
 // with constant `growth`, so neighbouring elements differ in size by about that
 // fraction. The presets grow by ~2.5-3x in element count per level (measured
 // counts in docs/geometry.md).
-#include "mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
 
 #include <Eigen/Core>
 

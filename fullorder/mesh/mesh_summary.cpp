@@ -1,7 +1,7 @@
 // Mesh summary and its JSON form (see mesh_summary.hpp).
-#include "mesh/mesh_summary.hpp"
+#include "aqueous/mesh/mesh_summary.hpp"
 
-#include "mesh/anterior_segment.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
 
 namespace aqueous::mesh {
 namespace {

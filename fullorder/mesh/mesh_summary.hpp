@@ -1,10 +1,10 @@
 #pragma once
 // Summary of an anterior-segment mesh: counts, region volumes and group areas
 // measured on the mesh next to their exact values, quality and boundary tagging.
-#include "mesh/anterior_segment_geometry.hpp"
-#include "mesh/boundary_tags.hpp"
-#include "mesh/mesh.hpp"
-#include "mesh/quality.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/boundary_tags.hpp"
+#include "aqueous/mesh/mesh.hpp"
+#include "aqueous/mesh/quality.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -1,7 +1,7 @@
 // Tetrahedron quality measures (see quality.hpp).
-#include "mesh/quality.hpp"
+#include "aqueous/mesh/quality.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 

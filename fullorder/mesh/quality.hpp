@@ -5,7 +5,7 @@
 // tetrahedron) and the radius ratio 3 r_in / r_circ (1 for a regular one, 0 for
 // a flat one). A cell is degenerate if |V| <= 1e-12 l^3 (l = its longest edge)
 // and inverted if V < 0 otherwise.
-#include "mesh/mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 namespace aqueous::mesh {
 

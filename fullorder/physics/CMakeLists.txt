@@ -1,22 +1,22 @@
 target_sources(aqueous_fullorder PRIVATE
   heat.cpp
 )
-# flow (issue 3): Taylor-Hood Stokes-Brinkman-Boussinesq, flux utilities, affine basis
+# flow: Taylor-Hood Stokes-Brinkman-Boussinesq, flux utilities, affine basis
 target_sources(aqueous_fullorder PRIVATE
   stokes.cpp
   flow_flux.cpp
   flow_basis.cpp
   flow_metrics.cpp
 )
-# axisymmetry measure of a velocity field (supine ring vortex, issue 3)
+# axisymmetry measure of a velocity field (supine ring vortex)
 target_sources(aqueous_fullorder PRIVATE
   flow_symmetry.cpp
 )
-# heat advection (issue 3 fidelity check): advected heat + Picard coupling with the flow
+# heat advection (fidelity check): advected heat + Picard coupling with the flow
 target_sources(aqueous_fullorder PRIVATE
   heat_advection.cpp
 )
-# transport (issue 4): advection-diffusion operator, route sources, CVODE integration, drug diffusivity
+# transport: advection-diffusion operator, route sources, CVODE integration, drug diffusivity
 target_sources(aqueous_fullorder PRIVATE
   drug_properties.cpp
   transport.cpp
@@ -24,7 +24,7 @@ target_sources(aqueous_fullorder PRIVATE
   transport_solver.cpp
   transport_metrics.cpp
 )
-# Navier-Stokes by fixed point on the Stokes factorisation (issue 3 check on large meshes)
+# Navier-Stokes by fixed point on the Stokes factorisation (check on large meshes)
 target_sources(aqueous_fullorder PRIVATE
   navier_stokes_fixed_point.cpp
 )

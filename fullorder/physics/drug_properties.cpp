@@ -1,7 +1,7 @@
 // Stokes-Einstein diffusivity with a volume-based molecular radius (see drug_properties.hpp).
-#include "physics/drug_properties.hpp"
+#include "aqueous/physics/drug_properties.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cmath>
 #include <numbers>

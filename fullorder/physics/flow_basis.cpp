@@ -1,7 +1,7 @@
 // Affine flow basis: four Stokes solves with one factorisation, and their combination (flow_basis.hpp).
-#include "physics/flow_basis.hpp"
+#include "aqueous/physics/flow_basis.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <string>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Affine flow basis (issue 3, item 3).
+// Affine flow basis.
 //
 // The Stokes problem of physics/stokes.hpp is linear in its forcing, and the
 // temperature of eq. (3) does not depend on the flow, so with the hydrostatic
@@ -17,7 +17,7 @@
 // The four fields come from one factorisation (StokesProblem); combining them
 // costs a few vector operations. Navier-Stokes is not affine: its difference
 // to the combination is the check of this superposition.
-#include "physics/stokes.hpp"
+#include "aqueous/physics/stokes.hpp"
 
 #include <Eigen/Core>
 

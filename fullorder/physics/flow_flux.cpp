@@ -1,8 +1,8 @@
 // Face adjacency, oriented face fluxes and divergence integrals (see flow_flux.hpp).
-#include "physics/flow_flux.hpp"
+#include "aqueous/physics/flow_flux.hpp"
 
-#include "common/error.hpp"
-#include "fem/cell_values.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/cell_values.hpp"
 
 #include <Eigen/Geometry>
 

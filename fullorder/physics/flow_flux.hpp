@@ -13,8 +13,8 @@
 // vanishes to solver precision, but Phi_R of a sub-region (the anterior
 // chamber) or the flux through an internal interface (the pupil) carry the
 // discretisation error; these functions measure it.
-#include "fem/fe_space.hpp"
-#include "mesh/mesh.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Mean and maximum speed of a P2 velocity field (see flow_metrics.hpp).
-#include "physics/flow_metrics.hpp"
+#include "aqueous/physics/flow_metrics.hpp"
 
-#include "fem/cell_values.hpp"
+#include "aqueous/fem/cell_values.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 //                                                    |u_h| is not polynomial, so this is
 //                                                    a converged quadrature, not exact)
 //   max speed    max over the P2 nodes of |u_h(x_i)|
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
 #include <Eigen/Core>
 

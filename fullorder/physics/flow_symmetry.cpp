@@ -1,7 +1,7 @@
 // Axisymmetry measures of a velocity field about the z axis (see flow_symmetry.hpp).
-#include "physics/flow_symmetry.hpp"
+#include "aqueous/physics/flow_symmetry.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <algorithm>
 #include <array>

@@ -26,8 +26,8 @@
 //
 // The mesh itself is only axisymmetric up to its facets and element layout, so
 // a discrete supine solution has delta of the order of the discretisation error.
-#include "fem/fe_space.hpp"
-#include "fem/point_locator.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/point_locator.hpp"
 
 #include <Eigen/Core>
 

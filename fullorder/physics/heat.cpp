@@ -1,10 +1,10 @@
 // Steady heat, eq. (3): -div(k grad T) = 0 with Dirichlet walls (see heat.hpp).
-#include "physics/heat.hpp"
+#include "aqueous/physics/heat.hpp"
 
-#include "fem/assembly.hpp"
-#include "fem/dirichlet.hpp"
-#include "fem/norms.hpp"
-#include "la/sparse_solver.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/dirichlet.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
 namespace aqueous::physics {
 

@@ -11,8 +11,8 @@
 // with a sparse Cholesky (CHOLMOD). Heat advection is neglected, as in the
 // paper (so T is independent of the flow); docs/model.md A8-A9 state the
 // boundary values and the treatment of the edge where cornea meets outlet.
-#include "fem/fe_space.hpp"
-#include "scenario/scenario.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <Eigen/Core>
 

@@ -1,14 +1,14 @@
 // Steady advected heat (k grad T, grad v) + (rho c_p u.grad T, v) = 0 and its
 // Picard coupling with the Stokes flow, see heat_advection.hpp.
-#include "physics/heat_advection.hpp"
+#include "aqueous/physics/heat_advection.hpp"
 
-#include "common/error.hpp"
-#include "fem/assembly.hpp"
-#include "fem/cell_values.hpp"
-#include "fem/dirichlet.hpp"
-#include "fem/lagrange.hpp"
-#include "la/anderson.hpp"
-#include "la/sparse_solver.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/cell_values.hpp"
+#include "aqueous/fem/dirichlet.hpp"
+#include "aqueous/fem/lagrange.hpp"
+#include "aqueous/la/anderson.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,6 +1,6 @@
 #pragma once
 // Steady heat with advection by the aqueous flow: the full-order fidelity
-// check of eq. (3), which neglects the convection of heat (issue 3).
+// check of eq. (3), which neglects the convection of heat.
 //
 //   rho c_p u . grad T - div(k grad T) = 0    in Omega
 //   T = T_i                                   on the wall groups (eq. 3's walls:
@@ -45,10 +45,10 @@
 //
 // Not implemented: SUPG / streamline diffusion, viscous dissipation, Robin
 // (convective) wall conditions, Newton coupling.
-#include "fem/fe_space.hpp"
-#include "la/gmres.hpp"
-#include "physics/stokes.hpp"
-#include "scenario/scenario.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/la/gmres.hpp"
+#include "aqueous/physics/stokes.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

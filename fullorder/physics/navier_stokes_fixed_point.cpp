@@ -1,11 +1,11 @@
 // Navier-Stokes by Anderson-accelerated fixed point on the Stokes factorisation,
 // see navier_stokes_fixed_point.hpp.
-#include "physics/navier_stokes_fixed_point.hpp"
+#include "aqueous/physics/navier_stokes_fixed_point.hpp"
 
-#include "common/error.hpp"
-#include "fem/assembly.hpp"
-#include "fem/cell_values.hpp"
-#include "la/anderson.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/cell_values.hpp"
+#include "aqueous/la/anderson.hpp"
 
 #include <chrono>
 #include <sstream>

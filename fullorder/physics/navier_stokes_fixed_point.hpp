@@ -16,7 +16,7 @@
 // contracts like ||S^-1 N'|| ~ Re-ish, small at Re ~ 0.5-3; Anderson mixing
 // (depth 3) removes most of the remaining iterations.
 // Stops when ||u_(k+1) - u_k|| / ||u_(k+1)|| <= tol.
-#include "physics/stokes.hpp"
+#include "aqueous/physics/stokes.hpp"
 
 #include <Eigen/Core>
 

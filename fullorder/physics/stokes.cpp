@@ -2,15 +2,15 @@
 //   mu (grad u, grad v) + (mu/K)(u, v)_porous + gamma (div u, div v) [+ rho ((w.grad)u, v)]
 //   - (P, div v) - (q, div u) = (f, v) - p_out int_outlet v.n ds,
 //   f = -rho beta (T - T_ref) g [+ rho g].
-#include "physics/stokes.hpp"
+#include "aqueous/physics/stokes.hpp"
 
-#include "common/error.hpp"
-#include "fem/assembly.hpp"
-#include "fem/cell_values.hpp"
-#include "fem/dirichlet.hpp"
-#include "fem/lagrange.hpp"
-#include "la/saddle_point.hpp"
-#include "la/sparse_solver.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/cell_values.hpp"
+#include "aqueous/fem/dirichlet.hpp"
+#include "aqueous/fem/lagrange.hpp"
+#include "aqueous/la/saddle_point.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
 #include <Eigen/Geometry>
 

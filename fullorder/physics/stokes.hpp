@@ -104,9 +104,9 @@
 //
 // Not implemented: symmetric-gradient (traction) form, porosity in the
 // Brinkman viscosity, Forchheimer drag, heat advection coupling, Newton.
-#include "fem/fe_space.hpp"
-#include "la/sparse_solver.hpp"
-#include "physics/flow_flux.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/la/sparse_solver.hpp"
+#include "aqueous/physics/flow_flux.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

@@ -1,13 +1,13 @@
 // Assembly of the transport operator (1)-(6) of transport.hpp, one set of
 // advection matrices per affine velocity term.
-#include "physics/transport.hpp"
+#include "aqueous/physics/transport.hpp"
 
-#include "common/error.hpp"
-#include "fem/assembly.hpp"
-#include "fem/cell_values.hpp"
-#include "fem/lagrange.hpp"
-#include "fem/quadrature.hpp"
-#include "physics/flow_flux.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/cell_values.hpp"
+#include "aqueous/fem/lagrange.hpp"
+#include "aqueous/fem/quadrature.hpp"
+#include "aqueous/physics/flow_flux.hpp"
 
 #include <algorithm>
 #include <cmath>

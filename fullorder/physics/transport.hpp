@@ -78,7 +78,7 @@
 // Not implemented: porosity weighting of the pore fluid (dc/dt is not scaled
 // by the porosity in the TM or implant), crosswind/shock-capturing terms,
 // curved cells, adsorption or binding (R carries only the sources).
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>

@@ -1,7 +1,7 @@
 // Linear output functionals of transport runs (see transport_metrics.hpp).
-#include "physics/transport_metrics.hpp"
+#include "aqueous/physics/transport_metrics.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cmath>
 #include <string>

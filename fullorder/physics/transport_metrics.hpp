@@ -1,5 +1,5 @@
 #pragma once
-// Outputs of a transport run (issue 4 item 4; paper Figures 4-5), all linear
+// Outputs of a transport run (paper Figures 4-5), all linear
 // in the concentration, y = w . c, so that the reduced models evaluate them
 // with w^T Phi:
 //
@@ -13,7 +13,7 @@
 //
 // The quadrant indicators cut through cells; w_k and |AC_k| use the same cell
 // quadrature (degree 8), so a uniform c gives cbar_k = c exactly and CV = 0.
-#include "physics/transport.hpp"
+#include "aqueous/physics/transport.hpp"
 
 #include <Eigen/Core>
 

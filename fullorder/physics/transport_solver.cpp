@@ -1,9 +1,9 @@
 // CVODE integration of the transport ODE and the mass balance (see transport_solver.hpp).
-#include "physics/transport_solver.hpp"
+#include "aqueous/physics/transport_solver.hpp"
 
-#include "common/error.hpp"
-#include "la/sparse_solver.hpp"
-#include "time/refactorable_lu.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/la/sparse_solver.hpp"
+#include "aqueous/time/refactorable_lu.hpp"
 
 #include <chrono>
 #include <cmath>

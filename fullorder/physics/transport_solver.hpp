@@ -1,6 +1,6 @@
 #pragma once
 // Time integration of the semi-discrete transport problem of transport.hpp
-// with CVODE (time/bdf_integrator.hpp), and the mass balance of issue 4.
+// with CVODE (time/bdf_integrator.hpp), and the mass balance.
 //
 // Unknowns y = [c (n dofs) | m_k (one per release reservoir) | m_out | m_div | m_sup]:
 //   M_eff c' = -A c + sum_k k_k m_k s_k + sum_j g_j(t) l_j     (eq. 4, semi-discrete)
@@ -17,7 +17,7 @@
 // so the bookkeeping identity
 //   in-fluid + cleared + in-source - created - supplied = initial total (the dose)
 // holds to round-off (TransportState::invariant_error). The physical balance of
-// issue 4, in-fluid + cleared + in-source - supplied = dose, then fails exactly
+// in-fluid + cleared + in-source - supplied = dose, then fails exactly
 // by the drug the advective form creates; its relative error is checked at
 // every output time and above mass_balance_tolerance (default 1e-6) throws
 // SolverError. It passes for the conservative form with any c, and for the
@@ -47,9 +47,9 @@
 //
 // Not implemented: an IDA (DAE, no M_eff solve) back end; time-dependent
 // velocity (saccades); iterative linear solvers for large P2 meshes.
-#include "physics/transport.hpp"
-#include "physics/transport_sources.hpp"
-#include "time/bdf_integrator.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/time/bdf_integrator.hpp"
 
 #include <Eigen/Core>
 

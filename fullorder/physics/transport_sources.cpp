@@ -1,9 +1,9 @@
 // Sources of the three delivery routes (see transport_sources.hpp).
-#include "physics/transport_sources.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 
-#include "common/error.hpp"
-#include "fem/point_locator.hpp"
-#include "mesh/anterior_segment_geometry.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
 
 #include <Eigen/Geometry>
 

@@ -21,9 +21,9 @@
 // in-fluid + cleared + in-source = dose holds to round-off
 // (physics/transport_solver.hpp). The vector s includes the SUPG part of the
 // load (transport.hpp (7)); its entries sum to 1 (the SUPG part sums to 0).
-#include "fem/fe_space.hpp"
-#include "mesh/anterior_segment_params.hpp"
-#include "physics/transport.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/anterior_segment_params.hpp"
+#include "aqueous/physics/transport.hpp"
 
 #include <Eigen/Core>
 

@@ -1,7 +1,7 @@
 // Scenario loading: TOML -> flat key map -> schema check -> SI structs.
-#include "scenario/scenario.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <toml.hpp>
 

@@ -7,7 +7,7 @@
 // keys override the base. Command-line overrides `--set section.key=value`
 // are applied last. Unknown keys, wrong types and out-of-range values throw
 // aqueous::InputError naming the key, the value and what was expected.
-#include "mesh/anterior_segment_params.hpp"
+#include "aqueous/mesh/anterior_segment_params.hpp"
 
 #include <Eigen/Core>
 

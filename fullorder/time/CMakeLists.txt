@@ -1,4 +1,4 @@
-# time integration (issue 4): SUNDIALS CVODE behind std::function hooks
+# time integration: SUNDIALS CVODE behind std::function hooks
 target_sources(aqueous_fullorder PRIVATE
   bdf_integrator.cpp
   refactorable_lu.cpp

@@ -1,8 +1,8 @@
 // CVODE behind BdfIntegrator (see bdf_integrator.hpp). All SUNDIALS calls of
 // the project live in this file.
-#include "time/bdf_integrator.hpp"
+#include "aqueous/time/bdf_integrator.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>

@@ -1,7 +1,7 @@
 // Block Crank-Nicolson with a shared LU (see crank_nicolson_block.hpp).
-#include "time/crank_nicolson_block.hpp"
+#include "aqueous/time/crank_nicolson_block.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/SparseLU>
 

@@ -1,7 +1,7 @@
 // UMFPACK LU with a reused symbolic analysis (see refactorable_lu.hpp).
-#include "time/refactorable_lu.hpp"
+#include "aqueous/time/refactorable_lu.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/UmfPackSupport>
 

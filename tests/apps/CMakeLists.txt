@@ -41,7 +41,7 @@ add_test(NAME app.bad.unwritable_out COMMAND ${EXPECT} 2 "/proc/aqueous-out" - -
          ${AQ} mesh --preset tiny --out /proc/aqueous-out)
 add_test(NAME app.bad.unknown_option COMMAND ${EXPECT} 2 - - -- ${AQ} mesh --bogus)
 
-# Flow (issue 3): sample run, and bad flow input.
+# Flow: sample run, and bad flow input.
 add_test(NAME app.flow.help COMMAND ${AQ} flow --help)
 add_test(NAME app.flow.supine.tiny
          COMMAND ${AQ} flow --config paper --preset tiny --posture supine --quiet --out ${SMOKE}/flow-tiny)
@@ -54,14 +54,14 @@ add_test(NAME app.bad.zero_inflow COMMAND ${EXPECT} 2 "fluid.inflow_ul_min" "${S
 add_test(NAME app.bad.zero_gravity_vector COMMAND ${EXPECT} 2 "fluid.posture" "${SMOKE}/bad11/*" --
          ${AQ} flow --preset tiny --posture 0,0,0 --out ${SMOKE}/bad11)
 
-# Mesh-independence study (issue 3): help, the tiny sample run, a bad preset.
+# Mesh-independence study: help, the tiny sample run, a bad preset.
 add_test(NAME app.mesh-study.help COMMAND ${AQ} mesh-study --help)
 add_test(NAME app.mesh-study.tiny
          COMMAND ${AQ} mesh-study --config paper --presets tiny --quiet --out ${SMOKE}/mesh-study-tiny)
 add_test(NAME app.bad.mesh_study_preset COMMAND ${EXPECT} 2 "huge" "${SMOKE}/bad-ms/*" --
          ${AQ} mesh-study --presets tiny,huge --out ${SMOKE}/bad-ms)
 
-# Flow fidelity checks (issue 3): heat advection and TM calibration on tiny, their numbers,
+# Flow fidelity checks: heat advection and TM calibration on tiny, their numbers,
 # and bad input (EVP not below the IOP, zero heat capacity).
 add_test(NAME app.flow.checks.tiny
          COMMAND ${AQ} flow --config paper --preset tiny --heat-advection --calibrate-tm --quiet
@@ -74,7 +74,7 @@ add_test(NAME app.bad.evp_above_iop COMMAND ${EXPECT} 2 "fluid.episcleral_venous
 add_test(NAME app.bad.zero_heat_capacity COMMAND ${EXPECT} 2 "thermal.heat_capacity_J_kg_K" "${SMOKE}/bad13/*" --
          ${AQ} flow --preset tiny --heat-advection --set thermal.heat_capacity_J_kg_K=0 --out ${SMOKE}/bad13)
 
-# Transport (issue 4): the three routes on tiny (21 output times) through one mesh + flow cache,
+# Transport: the three routes on tiny (21 output times) through one mesh + flow cache,
 # the file contract and mass balance, a cached re-run, compare-routes and its figures, bad input.
 set(TRANSPORT_ENV "AQUEOUS_CACHE=${SMOKE}/cache")
 set(FEW --preset tiny --quiet --set transport.n_times=21)
@@ -125,7 +125,7 @@ foreach(t point_outside_fluid point_not_in_ac implant_overlaps_wall)
   set_tests_properties(app.bad.${t} PROPERTIES ENVIRONMENT ${TRANSPORT_ENV} RESOURCE_LOCK eye_cache)
 endforeach()
 
-# Reduced models (issue 5) on tiny: train (restartable run folders), query, --info, verify, explore,
+# Reduced models on tiny: train (restartable run folders), query, --info, verify, explore,
 # and bad input (ROM of another mesh, corrupt file, timescale outside the hard range, bad grid).
 set(ROM ${SMOKE}/rom/rom.h5)
 set(ROM_TRAIN --preset tiny --quiet --set transport.n_times=41 --routes implant,lens --max-runs 4

@@ -11,5 +11,5 @@ aqueous_add_test(tests_fem
   test_norms.cpp
   test_sparse_solver.cpp
 )
-# observed order / Richardson extrapolation (mesh-independence study, issue 3)
+# observed order / Richardson extrapolation (mesh-independence study)
 aqueous_add_test(tests_richardson test_richardson.cpp)

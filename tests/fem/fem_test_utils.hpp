@@ -1,10 +1,10 @@
 #pragma once
 // Helpers shared by the fem tests: perturbed box meshes and a Poisson solve.
-#include "fem/assembly.hpp"
-#include "fem/dirichlet.hpp"
-#include "fem/fe_space.hpp"
-#include "la/sparse_solver.hpp"
-#include "mesh/box_mesh.hpp"
+#include "aqueous/fem/assembly.hpp"
+#include "aqueous/fem/dirichlet.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/la/sparse_solver.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
 
 #include <random>
 #include <vector>

@@ -2,9 +2,9 @@
 // right-hand-side correction, determinism of the parallel loop.
 #include "fem_test_utils.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
-#include "fem/norms.hpp"
+#include "aqueous/fem/norms.hpp"
 
 #include <gtest/gtest.h>
 

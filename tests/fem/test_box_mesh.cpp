@@ -1,6 +1,6 @@
 // mesh::box_mesh: counts, orientation, conformity, tagged sides.
 // (Lives in tests/fem because box_mesh.cpp belongs to the fem work package.)
-#include "mesh/box_mesh.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>

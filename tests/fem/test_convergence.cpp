@@ -4,7 +4,7 @@
 // elsewhere, so the boundary terms (4), (5) of assembly.hpp are verified.
 #include "fem_test_utils.hpp"
 
-#include "fem/norms.hpp"
+#include "aqueous/fem/norms.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
 // solutions), on a box mesh with randomly perturbed interior vertices.
 #include "fem_test_utils.hpp"
 
-#include "common/error.hpp"
-#include "fem/norms.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/norms.hpp"
 
 #include <gtest/gtest.h>
 

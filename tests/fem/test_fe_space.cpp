@@ -1,9 +1,9 @@
 // FESpace: dof counts, the vertex prefix, edge midpoints, face dofs.
-#include "fem/fe_space.hpp"
+#include "aqueous/fem/fe_space.hpp"
 
-#include "common/error.hpp"
-#include "fem/lagrange.hpp"
-#include "mesh/box_mesh.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/lagrange.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
 
 #include <gtest/gtest.h>
 

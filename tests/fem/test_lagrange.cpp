@@ -1,7 +1,7 @@
 // P1/P2 Lagrange bases: nodal property, partition of unity, gradients.
-#include "fem/lagrange.hpp"
+#include "aqueous/fem/lagrange.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Integrals and measures by quadrature: volumes, side areas, linear functions.
-#include "fem/norms.hpp"
+#include "aqueous/fem/norms.hpp"
 
 #include "fem_test_utils.hpp"
 

@@ -1,6 +1,6 @@
 // PointLocator: random points inside are found in a cell that contains them,
 // points outside are rejected, P2 evaluation reproduces a quadratic.
-#include "fem/point_locator.hpp"
+#include "aqueous/fem/point_locator.hpp"
 
 #include "fem_test_utils.hpp"
 

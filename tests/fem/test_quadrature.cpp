@@ -1,5 +1,5 @@
 // Exactness of the triangle and tetrahedron quadrature rules on monomials.
-#include "fem/quadrature.hpp"
+#include "aqueous/fem/quadrature.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Observed order and Richardson extrapolation from three levels (fem/richardson.hpp).
-#include "common/error.hpp"
-#include "fem/richardson.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/richardson.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // la::SpdSolver (CHOLMOD) and la::LuSolver (UMFPACK).
 // (Lives in tests/fem: there is no tests/la executable.)
-#include "la/sparse_solver.hpp"
+#include "aqueous/la/sparse_solver.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gtest/gtest.h>
 

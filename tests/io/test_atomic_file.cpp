@@ -1,7 +1,7 @@
 // AtomicFile, write_text_atomic, ensure_output_dir: outputs appear whole or not at all.
-#include "io/atomic_file.hpp"
+#include "aqueous/io/atomic_file.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "io_test_util.hpp"
 
 #include <gtest/gtest.h>

@@ -4,10 +4,10 @@
 // test does not depend on the mesh layer. The XDMF is checked twice: in C++
 // (every DataItem names a dataset of the stated shape) and, when /usr/bin/python3
 // has h5py, by xdmf_check.py (ElementTree + h5py, independent of this code).
-#include "io/field_output.hpp"
+#include "aqueous/io/field_output.hpp"
 
-#include "common/error.hpp"
-#include "io/atomic_file.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/atomic_file.hpp"
 #include "io_test_util.hpp"
 
 #include <Eigen/Geometry>

@@ -1,7 +1,7 @@
 // Hdf5Writer / Hdf5Reader: exact round trips, atomic publication, clear errors.
-#include "io/hdf5_file.hpp"
+#include "aqueous/io/hdf5_file.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "io_test_util.hpp"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // JSON summaries and CSV tables: exact text, atomic publication.
-#include "io/json_output.hpp"
+#include "aqueous/io/json_output.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 #include "io_test_util.hpp"
 
 #include <gtest/gtest.h>

@@ -2,8 +2,8 @@
 // prints counts, meshing time, quality, and volumes/areas against the exact values.
 //   build-mesh/tests/mesh/mesh_timing [tiny coarse normal fine finer] [--implant] [--hxt] [--threads N]
 //                                     [--json] [--verbose]
-#include "mesh/anterior_segment.hpp"
-#include "mesh/mesh_summary.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/mesh/mesh_summary.hpp"
 
 #include <chrono>
 #include <cstdio>

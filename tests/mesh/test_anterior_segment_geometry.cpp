@@ -1,8 +1,8 @@
 // Analytic geometry of the anterior segment against independent computations:
 // the profile is re-derived here from Table 1 and integrated numerically.
-#include "mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gtest/gtest.h>
 

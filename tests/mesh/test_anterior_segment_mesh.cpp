@@ -1,11 +1,11 @@
 // Gmsh mesh of the anterior segment: volumes and areas against the exact values,
 // boundary tagging, quality, MSH round trip, implant placement.
-#include "mesh/anterior_segment.hpp"
-#include "mesh/boundary_tags.hpp"
-#include "mesh/mesh_summary.hpp"
-#include "mesh/quality.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/mesh/boundary_tags.hpp"
+#include "aqueous/mesh/mesh_summary.hpp"
+#include "aqueous/mesh/quality.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // mesh_checksum: equal for equal meshes, different after any change of a
 // vertex, a cell or a region tag.
-#include "mesh/box_mesh.hpp"
-#include "mesh/mesh_checksum.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/mesh/mesh_checksum.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // Tetrahedron quality measures and the outer-boundary tag check.
-#include "mesh/boundary_tags.hpp"
-#include "mesh/box_mesh.hpp"
-#include "mesh/quality.hpp"
+#include "aqueous/mesh/boundary_tags.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/mesh/quality.hpp"
 
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>

@@ -1,14 +1,14 @@
 aqueous_add_test(tests_physics test_heat.cpp)
-# flow (issue 3): separate executable so the heat tests stay quick
+# flow: separate executable so the heat tests stay quick
 aqueous_add_test(tests_flow
   test_stokes_exact.cpp
   test_stokes_convergence.cpp
   test_stokes_physics.cpp
   test_flow_basis.cpp
 )
-# axisymmetry measure and region-wise grad-div (issue 3: supine ring vortex, pupil flux)
+# axisymmetry measure and region-wise grad-div (supine ring vortex, pupil flux)
 aqueous_add_test(tests_flow_symmetry test_flow_symmetry.cpp)
-# transport (issue 4): diffusion/MMS convergence, mass balance, well-mixed limit, routes
+# transport: diffusion/MMS convergence, mass balance, well-mixed limit, routes
 aqueous_add_test(tests_transport
   test_transport_exact.cpp
   test_transport_convergence.cpp
@@ -16,5 +16,5 @@ aqueous_add_test(tests_transport
   test_transport_eye.cpp
   test_transport_metrics.cpp
 )
-# fidelity checks of issue 3: heat advection (+ GMRES), fixed-point Navier-Stokes
+# fidelity checks: heat advection (+ GMRES), fixed-point Navier-Stokes
 aqueous_add_test(tests_flow_fidelity test_heat_advection.cpp test_navier_stokes_fixed_point.cpp)

@@ -1,8 +1,8 @@
 // Affine flow basis (physics/flow_basis.hpp): the combination of the four basis
 // fields equals a direct Stokes solve with the combined forcing, and the
 // Navier-Stokes difference to it is small at low Reynolds number.
-#include "common/error.hpp"
-#include "physics/flow_basis.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/physics/flow_basis.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,11 +1,11 @@
 // Axisymmetry measure (physics/flow_symmetry.hpp) on synthetic P2 fields, and
 // the region-wise grad-div of physics/stokes.hpp (FlowParams::grad_div_region_Pa_s)
 // that fixes the pupil flux of the eye (docs/validation.md).
-#include "common/error.hpp"
-#include "fem/fe_space.hpp"
-#include "fem/point_locator.hpp"
-#include "mesh/box_mesh.hpp"
-#include "physics/flow_symmetry.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/physics/flow_symmetry.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
 // Steady heat, eq. (3), on the `tiny` anterior-segment mesh: constants are
 // reproduced exactly, the solution obeys the maximum principle, and it is
 // affine in the two wall temperatures (paper + physiological = Tc + Tw).
-#include "fem/fe_space.hpp"
-#include "mesh/anterior_segment.hpp"
-#include "physics/heat.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/physics/heat.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,12 +5,12 @@
 // Picard coupling with the Stokes flow in a tall differentially heated slot
 // (fully developed: u is orthogonal to grad T, so the mid-height conduction
 // profile survives; the ends are where advection acts).
-#include "physics/heat_advection.hpp"
+#include "aqueous/physics/heat_advection.hpp"
 
-#include "common/error.hpp"
-#include "fem/norms.hpp"
-#include "fem/point_locator.hpp"
-#include "la/gmres.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/la/gmres.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <Eigen/Dense>

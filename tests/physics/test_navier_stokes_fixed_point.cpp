@@ -3,7 +3,7 @@
 // StokesProblem::solve_navier_stokes, in a closed differentially heated cavity
 // with a temperature difference large enough (Re ~ 5) that convection matters;
 // and the convection load of an exact NS solution (Poiseuille: (u.grad)u = 0).
-#include "physics/navier_stokes_fixed_point.hpp"
+#include "aqueous/physics/navier_stokes_fixed_point.hpp"
 
 #include "test_stokes_utils.hpp"
 

@@ -6,7 +6,7 @@
 //       (div u = pi (1 + 1 - 2) cos cos cos = 0),
 //   P = A sin(pi x) sin(pi y) sin(pi z)   (A = 10, see kA),
 //   f = -mu Lap u + grad P = 3 pi^2 mu u + grad P.
-#include "physics/stokes.hpp"
+#include "aqueous/physics/stokes.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -2,8 +2,8 @@
 // reproduces exactly (plane Poiseuille flow, hydrostatic balance), discrete
 // mass balance with the rescaled inflow, Schur CG against the direct solver,
 // and the error messages of bad input.
-#include "common/error.hpp"
-#include "physics/stokes.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/physics/stokes.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -2,8 +2,8 @@
 // convection in a tall differentially heated slot (Boussinesq term and sign),
 // pressure-driven Brinkman flow in a porous channel (Darcy term), and the local
 // mass balance through a porous plug with and without grad-div.
-#include "fem/point_locator.hpp"
-#include "physics/stokes.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/physics/stokes.hpp"
 #include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,12 +1,12 @@
 #pragma once
 // Helpers shared by the flow tests: box meshes with extra regions and internal
 // interface tags, parameter sets, vector-field errors and point samples.
-#include "fem/fe_space.hpp"
-#include "fem/norms.hpp"
-#include "fem/point_locator.hpp"
-#include "mesh/box_mesh.hpp"
-#include "physics/flow_flux.hpp"
-#include "physics/stokes.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/physics/flow_flux.hpp"
+#include "aqueous/physics/stokes.hpp"
 
 #include <Eigen/Core>
 

@@ -1,4 +1,4 @@
-// Transport (issue 4): manufactured advection-diffusion solution, observed
+// Transport: manufactured advection-diffusion solution, observed
 // orders in space (P1 ~ 2, P2 ~ 3 in L2, SUPG on) and the time error of
 // CVODE against its tolerance.
 //
@@ -6,9 +6,9 @@
 // (solenoidal, u.n = 0 on every face, interpolated in P2), closed box, and
 //   c(x, t) = exp(-t) g(x),  g = cos(pi x) cos(pi y) cos(pi z) + 2   (dc/dn = 0 on every face)
 //   R = dc/dt + u.grad c - D Lap c = exp(-t) (-g + u.grad g + 3 pi^2 D (g - 2))
-#include "fem/norms.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_solver.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_solver.hpp"
 #include "test_transport_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,12 +1,12 @@
-// Transport (issue 4): drug diffusivity, discrete identities of the operator,
+// Transport: drug diffusivity, discrete identities of the operator,
 // pure diffusion of a Gaussian against the analytic solution, mass
 // conservation in a closed box.
-#include "common/error.hpp"
-#include "fem/norms.hpp"
-#include "physics/drug_properties.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/physics/drug_properties.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 #include "test_transport_utils.hpp"
 
 #include <gtest/gtest.h>

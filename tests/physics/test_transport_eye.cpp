@@ -1,17 +1,17 @@
-// Transport (issue 4) on the `tiny` anterior-segment mesh with the affine flow
-// basis of issue 3 (inflow + buoyancy, upright): affine assembly, well-mixed
+// Transport on the `tiny` anterior-segment mesh with the affine flow
+// basis (inflow + buoyancy, upright): affine assembly, well-mixed
 // limit of the injection, the conservative/advective difference at the
 // bimatoprost diffusivity, the implant rod and the lens on the real geometry.
-#include "fem/fe_space.hpp"
-#include "fem/norms.hpp"
-#include "mesh/anterior_segment.hpp"
-#include "physics/drug_properties.hpp"
-#include "physics/flow_basis.hpp"
-#include "physics/flow_flux.hpp"
-#include "physics/heat.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/physics/drug_properties.hpp"
+#include "aqueous/physics/flow_basis.hpp"
+#include "aqueous/physics/flow_flux.hpp"
+#include "aqueous/physics/heat.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 
 #include <gtest/gtest.h>
 

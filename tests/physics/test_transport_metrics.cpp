@@ -1,8 +1,8 @@
 // Output functionals of transport runs (physics/transport_metrics.hpp): quadrant
 // volumes, means and CV against exact values on a box whose mesh conforms to the
 // split planes x = 0 and y = 0.
-#include "mesh/box_mesh.hpp"
-#include "physics/transport_metrics.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/physics/transport_metrics.hpp"
 #include "test_transport_utils.hpp"
 
 #include <gtest/gtest.h>

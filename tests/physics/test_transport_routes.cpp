@@ -1,11 +1,11 @@
-// Transport (issue 4): the delivery routes on boxes — well-mixed limit of the
+// Transport: the delivery routes on boxes — well-mixed limit of the
 // injection, implant and lens releases integrating to the dose, positivity of
 // the SUPG solution, bad input.
-#include "common/error.hpp"
-#include "fem/norms.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/norms.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 #include "test_transport_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 #pragma once
 // Shared set-up of the transport tests: box meshes, P2 velocity fields.
-#include "fem/fe_space.hpp"
-#include "mesh/box_mesh.hpp"
-#include "mesh/mesh.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
 
 #include <Eigen/Core>
 

@@ -1,4 +1,4 @@
-# rom (issue 5): snapshot store, POD, reduced operators, sources, online solve, estimator, ROM file
+# rom: snapshot store, POD, reduced operators, sources, online solve, estimator, ROM file
 aqueous_add_test(tests_rom
   rom_test_utils.cpp
   test_pod.cpp

@@ -1,7 +1,7 @@
 #pragma once
 // gtest check shared by the rom tests: f throws an InputError whose message names `name`.
 // Header-only: rom_test_utils.cpp also builds rom_tiny_eye_check, which has no gtest.
-#include "common/error.hpp"
+#include "aqueous/common/error.hpp"
 
 #include <gtest/gtest.h>
 

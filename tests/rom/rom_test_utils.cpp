@@ -1,10 +1,10 @@
 // Synthetic snapshot files for the rom tests (see rom_test_utils.hpp).
 #include "rom_test_utils.hpp"
 
-#include "io/atomic_file.hpp"
-#include "io/field_output.hpp"
-#include "mesh/mesh_checksum.hpp"
-#include "rom/hdf5_arrays.hpp"
+#include "aqueous/io/atomic_file.hpp"
+#include "aqueous/io/field_output.hpp"
+#include "aqueous/mesh/mesh_checksum.hpp"
+#include "aqueous/rom/hdf5_arrays.hpp"
 
 #include <cmath>
 #include <numbers>

@@ -2,11 +2,11 @@
 // Shared set-up of the rom tests: box transport problems with an outlet, and
 // synthetic snapshot files in the layout of `aqueous transport`
 // (rom/snapshot_store.hpp) written with io::FieldWriter.
-#include "fem/fe_space.hpp"
-#include "mesh/box_mesh.hpp"
-#include "mesh/mesh.hpp"
-#include "physics/transport.hpp"
-#include "rom/full_order.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/box_mesh.hpp"
+#include "aqueous/mesh/mesh.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/rom/full_order.hpp"
 
 #include <Eigen/Core>
 

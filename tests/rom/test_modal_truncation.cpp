@@ -2,9 +2,9 @@
 // the dropped part is bounded by the reported tail, the tail respects the tolerance, and
 // on a decaying LTI trajectory (modes ordered slowest first, lti_solver.hpp) the prefix
 // shrinks with time.
-#include "common/error.hpp"
-#include "rom/lti_solver.hpp"
-#include "rom/modal_truncation.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/rom/lti_solver.hpp"
+#include "aqueous/rom/modal_truncation.hpp"
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>

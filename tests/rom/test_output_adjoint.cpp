@@ -2,13 +2,13 @@
 // field basis (random, r = 6) the injection outputs still equal the full order's
 // at any injection point, because they come from the adjoint states; with a
 // coarse SVD tolerance the stored truncation bound still bounds the true error.
-#include "common/error.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
-#include "rom/output_adjoint.hpp"
-#include "rom/pod.hpp"
-#include "rom/route_model.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/rom/output_adjoint.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/route_model.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "rom_test_utils.hpp"
 
 #include <gtest/gtest.h>

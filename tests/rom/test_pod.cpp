@@ -1,10 +1,10 @@
 // POD in the mass inner product (rom/pod.hpp) and the snapshot store
 // (rom/snapshot_store.hpp): known rank recovered by both eigen paths, basis
 // M-orthonormal, prescribed vectors, snapshot files of another mesh / corrupt.
-#include "common/error.hpp"
-#include "rom/pod.hpp"
-#include "rom/snapshot_store.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/snapshot_store.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "expect_input_error.hpp"
 #include "rom_test_utils.hpp"
 

@@ -1,12 +1,12 @@
 // The ROM file rom.h5 (rom/rom_file.hpp): a written model reads back and answers
 // queries identically; another mesh, another version, a file of another kind, a
 // truncated file and an unwritable path fail with one clear InputError naming the file.
-#include "common/error.hpp"
-#include "io/hdf5_file.hpp"
-#include "physics/transport_sources.hpp"
-#include "rom/pod.hpp"
-#include "rom/rom_file.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/rom_file.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "expect_input_error.hpp"
 #include "rom_test_utils.hpp"
 

@@ -1,17 +1,17 @@
-// Reduced operators, sources and the exact online solve (issue 5): affine
+// Reduced operators, sources and the exact online solve: affine
 // recombination equals direct projection; the full basis (r = n) reproduces the
 // full-order TransportSolver to solver precision; the local injection initial
 // condition equals the global one; cubic interpolation is exact for cubics; the
 // modal and matrix-exponential paths agree, also at resonance (k = eigenvalue).
-#include "common/error.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
-#include "rom/lti_solver.hpp"
-#include "rom/pod.hpp"
-#include "rom/reduced_operators.hpp"
-#include "rom/route_model.hpp"
-#include "rom/sources.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/rom/lti_solver.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/reduced_operators.hpp"
+#include "aqueous/rom/route_model.hpp"
+#include "aqueous/rom/sources.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "rom_test_utils.hpp"
 
 #include <gtest/gtest.h>

@@ -1,16 +1,16 @@
-// Training from snapshot files and the error estimate (issue 5) on a small box
+// Training from snapshot files and the error estimate on a small box
 // with an outlet: a ROM trained on one route reproduces a training snapshot
 // within its POD tolerance; on parameters it was not trained at, the estimate
 // bounds the true error (effectivities printed), for the implant (angle and
 // timescale), the injection (point) and the lens (timescale).
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
-#include "rom/bolus_transients.hpp"
-#include "rom/output_adjoint.hpp"
-#include "rom/pod.hpp"
-#include "rom/route_model.hpp"
-#include "rom/snapshot_store.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/rom/bolus_transients.hpp"
+#include "aqueous/rom/output_adjoint.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/route_model.hpp"
+#include "aqueous/rom/snapshot_store.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "rom_test_utils.hpp"
 
 #include <gtest/gtest.h>

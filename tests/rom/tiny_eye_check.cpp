@@ -4,17 +4,17 @@
 // 1e-4 and 1e-6 -> true errors and effectivities at 4 parameter points (one a
 // training run). Usage: rom_tiny_eye_check [estimator_length_m] (default automatic).
 // Numbers in docs/rom.md.
-#include "fem/fe_space.hpp"
-#include "mesh/anterior_segment.hpp"
-#include "physics/drug_properties.hpp"
-#include "physics/flow_basis.hpp"
-#include "physics/heat.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_solver.hpp"
-#include "physics/transport_sources.hpp"
-#include "rom/route_model.hpp"
-#include "rom/snapshot_store.hpp"
-#include "rom/transport_adapter.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/physics/drug_properties.hpp"
+#include "aqueous/physics/flow_basis.hpp"
+#include "aqueous/physics/heat.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_solver.hpp"
+#include "aqueous/physics/transport_sources.hpp"
+#include "aqueous/rom/route_model.hpp"
+#include "aqueous/rom/snapshot_store.hpp"
+#include "aqueous/rom/transport_adapter.hpp"
 #include "rom_test_utils.hpp"
 #include <chrono>
 #include <cstdio>

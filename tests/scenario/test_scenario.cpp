@@ -1,7 +1,7 @@
 // Scenario loading: SI conversion of the shipped files, inheritance, overrides,
 // and one clear error per kind of bad input.
-#include "common/error.hpp"
-#include "scenario/scenario.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,8 +3,8 @@
 // smooth component; the stiff component (lambda h = 1e5) survives plain CN with
 // amplification ~ -1 per step, and the Rannacher start (two implicit-Euler half steps)
 // damps it to round-off while the smooth component keeps the second order.
-#include "common/error.hpp"
-#include "time/crank_nicolson_block.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/time/crank_nicolson_block.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// Greedy training of the reduced models (issue 5 item 7): full-order snapshot runs
+// Greedy training of the reduced models: full-order snapshot runs
 // over a training set of parameters, the next run where the error estimate is
 // largest, until the estimate meets the tolerance.
 //
@@ -19,13 +19,21 @@
 // Injection, optionally (--transient-boluses B): before the greedy, the first output
 // intervals of B boluses at random points of the training box (one Crank-Nicolson block
 // run, rom/bolus_transients.hpp), POD-compressed and prescribed to the basis.
-#include "rom_session.hpp"
+#include "aqueous/common/progress.hpp"
+#include "aqueous/eye/transport_run.hpp"
+#include "aqueous/rom/offline/full_order_setup.hpp"
+#include "aqueous/rom/rom_file.hpp"
+#include "aqueous/rom/route_model.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
-namespace aqueous::app {
+namespace aqueous::rom {
 
 struct TrainSettings {
   std::vector<std::string> routes = {"injection", "implant", "lens"};
@@ -47,14 +55,14 @@ struct TrainSettings {
 };
 
 /// Trains every route and returns the model (not yet written).
-rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSetup& fo,
+ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSetup& fo,
                                       const TrainSettings& settings, const Log& log, nlohmann::json& report);
 
 /// Training-set candidates of a route (TransportRequest with timescale / location set).
-std::vector<TransportRequest> training_candidates(const FullOrderSetup& fo,
+std::vector<eye::TransportRequest> training_candidates(const FullOrderSetup& fo,
                                                   const std::string& route, const TrainSettings& settings);
 
 /// Folder name of a run's parameters, e.g. implant/T1e+07_a-30.
-std::string run_tag(const TransportRequest& r);
+std::string run_tag(const eye::TransportRequest& r);
 
-}  // namespace aqueous::app
+}  // namespace aqueous::rom

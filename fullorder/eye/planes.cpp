@@ -1,10 +1,10 @@
-// Output helpers shared by the steps: P2 geometry for XDMF, the mid-planes of
+// Output helpers of the eye model (see planes.hpp): P2 geometry for XDMF, the mid-planes of
 // the paper's contour figures, plane sampling of FE fields.
-#include "field_helpers.hpp"
+#include "aqueous/eye/planes.hpp"
 
 #include <cmath>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 
 // P2 geometry of a P2 space for the XDMF Tetrahedron_10 grid: the FESpace's
 // local order (vertices, then VTK edge order) is the Tetrahedron_10 order.
@@ -46,4 +46,4 @@ void write_plane(io::Hdf5Writer& out, const io::PlaneGrid& grid, const fem::Poin
   // samples(i, j) is column-major: element (i, j) at i + j * n_u, as write_plane_field expects.
   io::write_plane_field(out, grid, name, unit, std::span<const double>(samples.data(), samples.size()));
 }
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

@@ -1,23 +1,23 @@
 #pragma once
-// The steps a scenario run is made of, shared by the subcommands (mesh, heat,
-// run, bench): each takes plain inputs, writes its files into the output folder
-// (atomically) and returns what the next step and the summary need.
-#include "fem/fe_space.hpp"
-#include "mesh/anterior_segment.hpp"
-#include "physics/flow_basis.hpp"
-#include "physics/heat.hpp"
-#include "physics/stokes.hpp"
-#include "scenario/scenario.hpp"
+// The eye model's steady steps, as a scenario run goes through them:
+//   scenario -> mesh (Table 1, Gmsh) -> heat (eq. 3, P2) -> flow (eqs. 1-2, Taylor-Hood
+//   Stokes-Brinkman + Boussinesq, four affine basis fields).
+// Each takes plain inputs, writes its files into the output folder (atomically), and
+// returns what the next step and the summary need. Progress goes to the Log passed in.
+#include "aqueous/common/progress.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/anterior_segment.hpp"
+#include "aqueous/physics/flow_basis.hpp"
+#include "aqueous/physics/heat.hpp"
+#include "aqueous/physics/stokes.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include <functional>
 #include <memory>
 #include <string>
 
-namespace aqueous::app {
-
-using Log = std::function<void(const std::string&)>;
+namespace aqueous::eye {
 
 struct MeshStep {
   mesh::AnteriorSegmentGeometry geometry;  ///< analytic geometry of the scenario
@@ -67,11 +67,16 @@ struct FlowStep {
 FlowStep run_flow_step(const scenario::Scenario& sc, const MeshStep& mesh_step, const HeatStep& heat_step,
                        const FlowOptions& options, const std::string& out_dir, const Log& log);
 
-/// Prints a one-screen report of the mesh step (element count, volumes vs analytic).
-void print_mesh_report(const MeshStep& step);
-/// Prints the heat step's key numbers.
-void print_heat_report(const HeatStep& step);
-/// Prints the flow step's key numbers.
-void print_flow_report(const FlowStep& step);
+/// The material parameters of eqs. (1)-(2) on the eye mesh: viscosity, density,
+/// Boussinesq expansion, Darcy permeability of the TM (and of the implant region if the
+/// mesh has one), grad-div stabilisation.
+physics::FlowParams flow_params(const scenario::Scenario& sc, const mesh::Mesh& mesh);
 
-}  // namespace aqueous::app
+/// The boundaries of the eye's flow: no slip on cornea, iris and lens; the ciliary
+/// inflow; the TM outlet.
+physics::FlowBoundaries flow_boundaries(const mesh::Mesh& mesh);
+
+/// The flow solver's options of the scenario (numerics.*).
+physics::FlowSolverOptions flow_solver_options(const scenario::Scenario& sc);
+
+}  // namespace aqueous::eye

@@ -1,6 +1,7 @@
 #pragma once
-// The mesh and the affine flow basis a transport run needs, built once and
-// kept in a cache keyed by the inputs they depend on (issue 4 item 6).
+// The eye model a transport run needs: the mesh and the affine flow basis, built
+// once (mesh, heat and flow steps, steps.hpp) and kept in a cache keyed by the
+// inputs they depend on.
 //
 // Key: FNV-1a of the scenario values that change the mesh or the four basis
 // fields u_Q, u_b,x/y/z (geometry, implant if enabled, mesh preset, thermal,
@@ -9,13 +10,12 @@
 // (physics/flow_basis.hpp). An entry <cache>/<key>/ holds mesh.msh, flow.h5
 // (with the basis and the mesh checksum), heat.h5 and the step summaries; it is
 // built in <key>.tmp-<pid> and renamed, so a killed build leaves no entry.
-#include "fem/fe_space.hpp"
-#include "mesh/anterior_segment_geometry.hpp"
-#include "mesh/mesh.hpp"
-#include "pipeline.hpp"
-#include "scenario/scenario.hpp"
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
+#include "aqueous/mesh/mesh.hpp"
+#include "aqueous/common/progress.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
-#include <CLI/CLI.hpp>
 #include <Eigen/Core>
 
 #include <filesystem>
@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 
 /// Mesh, P2 velocity space and basis fields of one scenario.
 /// Spaces refer to the mesh by address, so the mesh lives on the heap: an EyeModel
@@ -47,11 +47,6 @@ struct EyeModel {
 /// Default cache root: $AQUEOUS_CACHE, else $XDG_CACHE_HOME/aqueous, else $HOME/.cache/aqueous.
 std::filesystem::path default_cache_root();
 
-/// The --cache option of every command that builds or reads the cache, and its value
-/// (an empty option: default_cache_root()).
-void add_cache_option(CLI::App& cmd, std::string& cache);
-std::filesystem::path cache_root(const std::string& cache_option);
-
 /// The key of the scenario's mesh + flow basis (16 hex digits).
 std::string eye_cache_key(const scenario::Scenario& sc);
 
@@ -63,4 +58,4 @@ EyeModel load_or_build_eye(const scenario::Scenario& sc, const std::filesystem::
 EyeModel load_eye(const scenario::Scenario& sc, const std::filesystem::path& msh_path,
                   const std::filesystem::path& flow_h5_path);
 
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

@@ -1,12 +1,12 @@
-// Greedy training of the reduced models (see rom_training.hpp).
-#include "rom_training.hpp"
+// Greedy training of the reduced models (see greedy_training.hpp).
+#include "aqueous/rom/offline/greedy_training.hpp"
 
-#include "common/error.hpp"
-#include "common_options.hpp"
-#include "fem/point_locator.hpp"
-#include "rom/bolus_transients.hpp"
-#include "rom/pod.hpp"
-#include "rom/sources.hpp"
+#include "aqueous/common/error.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/rom/bolus_transients.hpp"
+#include "aqueous/rom/pod.hpp"
+#include "aqueous/rom/online/scenario_query.hpp"
+#include "aqueous/rom/sources.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@
 #include <numbers>
 #include <random>
 
-namespace aqueous::app {
+namespace aqueous::rom {
 namespace fs = std::filesystem;
 namespace {
 
@@ -36,7 +36,7 @@ std::string fmt(const char* f, double x) {
 
 
 /// Bounding box of the injection candidates [m].
-std::array<Eigen::Vector3d, 2> candidate_box(const std::vector<TransportRequest>& candidates) {
+std::array<Eigen::Vector3d, 2> candidate_box(const std::vector<eye::TransportRequest>& candidates) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (const auto& c : candidates) {
     const Eigen::Vector3d x = scenario::parse_point_mm(c.location, "training point");
@@ -48,14 +48,14 @@ std::array<Eigen::Vector3d, 2> candidate_box(const std::vector<TransportRequest>
 
 /// POD modes of the early transients of `n_boluses` boluses at random points of the box inside the
 /// anterior chamber (rom/bolus_transients.hpp), at the reference flow of the first run.
-Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::RouteSources& sources,
-                                          const rom::SnapshotRun& first, const std::array<Eigen::Vector3d, 2>& box,
+Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const RouteSources& sources,
+                                          const SnapshotRun& first, const std::array<Eigen::Vector3d, 2>& box,
                                           const TrainSettings& s, const Log& log) {
   Stopwatch clock;
   const int n = fo.ops.n_dofs();
   const int ac = fo.eye.mesh().region_tag("anterior_chamber");
   const Eigen::MatrixXd unit = Eigen::VectorXd::Constant(n, 1.0 / std::sqrt(fo.ops.mass.sum()));
-  const rom::InjectionProjector projector(fo.mesh, fo.ops.mass, unit, sources.injection_radius_m);
+  const InjectionProjector projector(fo.mesh, fo.ops.mass, unit, sources.injection_radius_m);
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   Eigen::MatrixXd c0 = Eigen::MatrixXd::Zero(n, s.transient_boluses);
@@ -64,7 +64,7 @@ Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::R
     Eigen::Vector3d x;
     for (int d = 0; d < 3; ++d) x(d) = box[0](d) + u(rng) * (box[1](d) - box[0](d));
     if (projector.locate(x) < 0) continue;
-    rom::InjectionProjector::Result r;
+    InjectionProjector::Result r;
     try {
       r = projector.project(x, 1.0);
     } catch (const InputError&) {
@@ -74,13 +74,13 @@ Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::R
     for (std::size_t m = 0; m < r.dofs.size(); ++m) c0(r.dofs[m], b) = r.values(static_cast<Eigen::Index>(m));
     ++b;
   }
-  rom::ReferenceFlow flow{first.velocity_coefficients, first.diffusivity_m2_s, first.form};
+  ReferenceFlow flow{first.velocity_coefficients, first.diffusivity_m2_s, first.form};
   if (first.times_s.size() < 2) throw InputError("train: the injection runs need at least two output times");
-  const Eigen::MatrixXd states = rom::bolus_transients(fo.ops, flow, c0, first.times_s[1] - first.times_s[0]);
-  rom::PodOptions po;
+  const Eigen::MatrixXd states = bolus_transients(fo.ops, flow, c0, first.times_s[1] - first.times_s[0]);
+  PodOptions po;
   po.energy_tolerance = 1e-14;
   po.max_rank = s.transient_modes;
-  const rom::PodResult p = rom::pod(states, fo.ops.mass, po);
+  const PodResult p = pod(states, fo.ops.mass, po);
   char msg[200];
   std::snprintf(msg, sizeof msg, "train injection: %d bolus transients, %d states, %d POD modes (discarded energy %.2e), %.1f s",
                 s.transient_boluses, static_cast<int>(states.cols()), p.rank,
@@ -91,7 +91,7 @@ Eigen::MatrixXd injection_transient_modes(const FullOrderSetup& fo, const rom::R
 
 }  // namespace
 
-std::string run_tag(const TransportRequest& r) {
+std::string run_tag(const eye::TransportRequest& r) {
   std::string tag = r.route + "/";
   if (r.timescale_s) tag += "T" + fmt("%.6e", *r.timescale_s);
   if (!r.location.empty()) {
@@ -102,11 +102,11 @@ std::string run_tag(const TransportRequest& r) {
   return tag;
 }
 
-std::vector<TransportRequest> training_candidates(const FullOrderSetup& fo,
+std::vector<eye::TransportRequest> training_candidates(const FullOrderSetup& fo,
                                                   const std::string& route, const TrainSettings& s) {
-  std::vector<TransportRequest> out;
+  std::vector<eye::TransportRequest> out;
   auto make = [&](std::optional<double> T, std::string loc) {
-    TransportRequest r;
+    eye::TransportRequest r;
     r.route = route;
     r.timescale_s = T;
     r.location = std::move(loc);
@@ -139,44 +139,44 @@ std::vector<TransportRequest> training_candidates(const FullOrderSetup& fo,
   return out;
 }
 
-rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSetup& fo, const TrainSettings& s,
+ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSetup& fo, const TrainSettings& s,
                                       const Log& log, nlohmann::json& report) {
-  rom::ReducedModel model;
+  ReducedModel model;
   model.mesh_checksum = fo.eye.mesh_checksum;
   model.mass = fo.ops.mass;
   model.mesh = fo.mesh;
   for (const auto& route_name : s.routes) {
-    const rom::Route route = rom::route_from_string(route_name, "--routes");
+    const Route route = route_from_string(route_name, "--routes");
     const auto candidates = training_candidates(fo, route_name, s);
     if (candidates.size() < 3) throw InputError("train: fewer than 3 training points for route " + route_name);
-    rom::RouteSources sources = route == rom::Route::implant
+    RouteSources sources = route == Route::implant
                                     ? route_sources(route, sc, fo, s.implant_angle_deg[0], s.implant_angle_deg[1], s.implant_grid_step_deg)
                                     : route_sources(route, sc, fo);
-    if (route == rom::Route::implant) rom::precompute_implant_sources(sources);
-    rom::TrainOptions topt;
+    if (route == Route::implant) precompute_implant_sources(sources);
+    TrainOptions topt;
     topt.pod.energy_tolerance = s.pod_tolerance;
     topt.build.outputs = fo.outputs;
-    topt.injection_handover = route == rom::Route::injection && s.transient_boluses > 0;
+    topt.injection_handover = route == Route::injection && s.transient_boluses > 0;
 
     // start: centre and two opposite corners of the set
     std::vector<int> chosen;
-    if (route == rom::Route::implant) {
+    if (route == Route::implant) {
       const int nt = s.n_timescales, na = s.n_angles;
       chosen = {(nt / 2) * na + na / 2, 0, nt * na - 1};
     } else {
       chosen = {static_cast<int>(candidates.size()) / 2, 0, static_cast<int>(candidates.size()) - 1};
     }
-    rom::SnapshotStore store;
+    SnapshotStore store;
     Stopwatch full_clock_total;
     double full_order_s = 0.0;
     auto run = [&](int index) {
-      const TransportRequest& r = candidates[index];
+      const eye::TransportRequest& r = candidates[index];
       const fs::path dir = s.work_dir / run_tag(r);
       std::error_code ec;
       if (!fs::is_regular_file(dir / "transport.h5", ec)) {
         log("train " + route_name + ": full-order run " + run_tag(r));
         Stopwatch clock;
-        run_transport_step(sc, fo.eye, r, dir.string(), [](const std::string&) {});
+        eye::run_transport(sc, fo.eye, r, dir.string(), no_log);
         full_order_s += clock.seconds();
       } else {
         log("train " + route_name + ": reusing " + (dir / "transport.h5").string());
@@ -184,21 +184,21 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       store.add(dir / "transport.h5");
     };
     for (int i : chosen) run(i);
-    if (route == rom::Route::injection && s.transient_boluses > 0)
+    if (route == Route::injection && s.transient_boluses > 0)
       sources.injection_transient_modes =
           injection_transient_modes(fo, sources, store.run(0), candidate_box(candidates), s, log);
 
     nlohmann::json steps = nlohmann::json::array();
-    rom::RouteModel rm;
+    RouteModel rm;
     for (;;) {
-      rm = rom::train_route(store, route, fo.ops, sources, topt);
-      rom::RouteEvaluator ev(rm, &model.mesh, &model.mass);
+      rm = train_route(store, route, fo.ops, sources, topt);
+      RouteEvaluator ev(rm, &model.mesh, &model.mass);
       double worst = -1.0;
       int worst_i = -1;
       for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
         if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
         ResolvedQuery rq = resolve_query(sc, rm, candidates[i]);
-        const rom::QueryResult res = ev.evaluate(rq.query);
+        const QueryResult res = ev.evaluate(rq.query);
         if (res.relative_field_error > worst) worst = res.relative_field_error, worst_i = i;
       }
       char msg[200];
@@ -216,7 +216,7 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
     nlohmann::json cal_json;
     if (s.calibration_target > 0 && store.n_runs() >= 3) {
       log("train " + route_name + ": leave-one-out calibration of the estimator");
-      const rom::Calibration cal = rom::leave_one_out(store, route, fo.ops, sources, topt, s.calibration_target);
+      const Calibration cal = leave_one_out(store, route, fo.ops, sources, topt, s.calibration_target);
       rm.estimator.calibration = cal.factor;
       rm.estimator.enriched_calibration = cal.enriched_factor;
       cal_json = {{"factor", cal.factor}, {"true_errors", cal.true_errors}, {"estimates", cal.estimates},
@@ -227,13 +227,13 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
     }
     // injection: outputs for any point from the adjoint of each output (rom/output_adjoint.hpp)
     nlohmann::json adjoint_json;
-    if (route == rom::Route::injection) {
+    if (route == Route::injection) {
       log("train injection: adjoint runs of the fluid mass and the " + std::to_string(fo.outputs.size()) + " outputs");
-      std::vector<rom::OutputFunctional> functionals;
+      std::vector<OutputFunctional> functionals;
       const Eigen::VectorXd fluid = fo.ops.mass * Eigen::VectorXd::Ones(fo.ops.n_dofs());
       functionals.push_back({"fluid", fluid, fluid.sum()});
       for (const auto& o : fo.outputs) functionals.push_back(o);
-      rm.dual = rom::compute_output_adjoint(fo.ops, rm.reference, functionals, store.run(0).times_s);
+      rm.dual = compute_output_adjoint(fo.ops, rm.reference, functionals, store.run(0).times_s);
       char msg[160];
       std::snprintf(msg, sizeof msg, "train injection: output adjoint rank %d of %d states, %.1f s", rm.dual.rank(),
                     static_cast<int>(functionals.size()) * rm.dual.n_times(), rm.dual.offline_s);
@@ -244,15 +244,15 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
       // coefficients (rom/route_model.hpp RouteModel::handover)
       if (s.transient_boluses > 0) {
         const std::vector<double>& t = store.run(0).times_s;
-        std::vector<rom::OutputFunctional> phi;
+        std::vector<OutputFunctional> phi;
         for (int i = 0; i < rm.rank(); ++i)
           phi.push_back({"phi" + std::to_string(i), Eigen::VectorXd(fo.ops.mass * rm.basis.col(i)), 1.0});
         log("train injection: adjoint of the " + std::to_string(rm.rank()) + " basis coefficients over the first output interval");
         // Crank-Nicolson block (one LU, all r functionals): CVODE on the stacked n x r system
         // did not finish in 35 min on coarse at r = 412 (docs/rom.md)
-        rom::AdjointOptions handover_options;
-        handover_options.integrator = rom::AdjointOptions::Integrator::crank_nicolson;
-        rm.handover = rom::compute_output_adjoint(fo.ops, rm.reference, phi, {t[1]}, handover_options);
+        AdjointOptions handover_options;
+        handover_options.integrator = AdjointOptions::Integrator::crank_nicolson;
+        rm.handover = compute_output_adjoint(fo.ops, rm.reference, phi, {t[1]}, handover_options);
         std::snprintf(msg, sizeof msg, "train injection: handover adjoint rank %d of %d states, %.1f s", rm.handover.rank(),
                       rm.rank(), rm.handover.offline_s);
         log(msg);
@@ -260,13 +260,13 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
                                     {"max_truncation", rm.handover.truncation.maxCoeff()}};
       }
       // the field: per-query enrichment by c0 needs M_eff and A at the reference flow (injection_enrichment.hpp)
-      rm.enrichment = rom::make_injection_enrichment(fo.ops, rm.reference);
+      rm.enrichment = make_injection_enrichment(fo.ops, rm.reference);
     }
     // trained ranges: the whole candidate set the estimate was checked on
-    if (route == rom::Route::implant) {
+    if (route == Route::implant) {
       rm.trained.timescale_min_s = s.implant_timescale_s[0], rm.trained.timescale_max_s = s.implant_timescale_s[1];
       rm.trained.location_min_deg = s.implant_angle_deg[0], rm.trained.location_max_deg = s.implant_angle_deg[1];
-    } else if (route == rom::Route::lens) {
+    } else if (route == Route::lens) {
       rm.trained.timescale_min_s = s.lens_timescale_s[0], rm.trained.timescale_max_s = s.lens_timescale_s[1];
     } else {
       const auto box = candidate_box(candidates);
@@ -280,4 +280,4 @@ rom::ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOr
   return model;
 }
 
-}  // namespace aqueous::app
+}  // namespace aqueous::rom

@@ -1,10 +1,12 @@
-// Cache of meshes and affine flow bases (see eye_cache.hpp).
-#include "eye_cache.hpp"
+// Cache of meshes and affine flow bases (see eye_model.hpp).
+#include "aqueous/eye/eye_model.hpp"
 
-#include "common/error.hpp"
-#include "io/hdf5_file.hpp"
-#include "mesh/gmsh_io.hpp"
-#include "mesh/mesh_checksum.hpp"
+#include "aqueous/eye/steps.hpp"
+
+#include "aqueous/common/error.hpp"
+#include "aqueous/io/hdf5_file.hpp"
+#include "aqueous/mesh/gmsh_io.hpp"
+#include "aqueous/mesh/mesh_checksum.hpp"
 
 #include <unistd.h>
 
@@ -13,7 +15,7 @@
 #include <cstdlib>
 #include <fstream>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 namespace fs = std::filesystem;
 namespace {
 
@@ -62,14 +64,6 @@ fs::path default_cache_root() {
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return fs::path(x) / "aqueous";
   if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "aqueous";
   return fs::temp_directory_path() / "aqueous-cache";
-}
-
-void add_cache_option(CLI::App& cmd, std::string& cache) {
-  cmd.add_option("--cache", cache, "cache folder of meshes and flow bases (default $AQUEOUS_CACHE or ~/.cache/aqueous)");
-}
-
-fs::path cache_root(const std::string& cache_option) {
-  return cache_option.empty() ? default_cache_root() : fs::path(cache_option);
 }
 
 std::string eye_cache_key(const scenario::Scenario& sc) {
@@ -141,4 +135,4 @@ EyeModel load_or_build_eye(const scenario::Scenario& sc, const fs::path& cache_r
   return eye;
 }
 
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

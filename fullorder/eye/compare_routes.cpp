@@ -3,31 +3,33 @@
 // retention highest for the injection at t* ~ 0 then decaying, the lens rising
 // to an early maximum then declining, the implant a small fraction of the dose
 // throughout (Figure 5).
-#include "compare_routes.hpp"
+#include "aqueous/eye/compare_routes.hpp"
 
-#include "io/json_output.hpp"
+#include "aqueous/io/json_output.hpp"
 
 #include <algorithm>
 #include <filesystem>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr int kT = 1, kRetention = 2, kMeanAc = 5, kCv = 10;  // columns of kMetricsHeader
+using Column = double MetricsRow::*;
+constexpr Column kRetention = &MetricsRow::retention, kMeanAc = &MetricsRow::mean_ac_ng_ml, kCv = &MetricsRow::cv;
 
-/// Time mean of a metrics column over t* (time_mean_after_first).
-double time_mean(const std::vector<std::array<double, 11>>& m, int col) {
+/// Time mean of a metric over t* (time_mean_after_first).
+double time_mean(const std::vector<MetricsRow>& m, Column col) {
   std::vector<double> t, y;
-  for (const auto& row : m) t.push_back(row[kT]), y.push_back(row[col]);
+  for (const auto& row : m) t.push_back(row.t_star), y.push_back(row.*col);
   return time_mean_after_first(t, y);
 }
 
-double value_at(const std::vector<std::array<double, 11>>& m, int col, double t_star) {
+/// The metric at the output time nearest to t*.
+double value_at(const std::vector<MetricsRow>& m, Column col, double t_star) {
   std::size_t best = 0;
   for (std::size_t i = 0; i < m.size(); ++i)
-    if (std::abs(m[i][kT] - t_star) < std::abs(m[best][kT] - t_star)) best = i;
-  return m[best][col];
+    if (std::abs(m[i].t_star - t_star) < std::abs(m[best].t_star - t_star)) best = i;
+  return m[best].*col;
 }
 
 }  // namespace
@@ -36,13 +38,13 @@ nlohmann::json run_compare_routes(const scenario::Scenario& sc, const EyeModel& 
                                   const std::string& out_dir, const Log& log) {
   io::ensure_output_dir(out_dir);
   const std::vector<std::string> routes = {"injection", "implant", "lens"};
-  std::vector<TransportStep> runs;
+  std::vector<TransportRun> runs;
   for (const auto& route : routes) {
     log("route " + route);
     TransportRequest r;
     r.route = route;
     r.write_snapshots = snapshots;
-    runs.push_back(run_transport_step(sc, eye, r, (fs::path(out_dir) / route).string(), log));
+    runs.push_back(run_transport(sc, eye, r, (fs::path(out_dir) / route).string(), log));
   }
   const std::size_t n = runs.front().metrics.size();
 
@@ -51,9 +53,9 @@ nlohmann::json run_compare_routes(const scenario::Scenario& sc, const EyeModel& 
     for (const auto& route : routes) header.push_back(std::string(what) + "_" + route);
   io::CsvWriter csv(fs::path(out_dir) / "compare_routes.csv", header, 10);
   for (std::size_t i = 0; i < n; ++i) {
-    std::vector<double> row = {runs[0].metrics[i][kT]};
-    for (int col : {kRetention, kCv, kMeanAc})
-      for (const auto& run : runs) row.push_back(run.metrics[i][col]);
+    std::vector<double> row = {runs[0].metrics[i].t_star};
+    for (Column col : {kRetention, kCv, kMeanAc})
+      for (const auto& run : runs) row.push_back(run.metrics[i].*col);
     csv.add_row(std::span<const double>(row));
   }
 
@@ -65,17 +67,17 @@ nlohmann::json run_compare_routes(const scenario::Scenario& sc, const EyeModel& 
     const auto& m = runs[k].metrics;
     std::size_t peak = 0;
     for (std::size_t i = 0; i < m.size(); ++i)
-      if (m[i][kRetention] > m[peak][kRetention] * (1 + 1e-9)) peak = i;  // round-off must not move the peak
+      if (m[i].retention > m[peak].retention * (1 + 1e-9)) peak = i;  // round-off must not move the peak
     j["routes"][routes[k]] = {
         {"t_char_s", runs[k].params.t_char_s},
         {"timescale_s", runs[k].params.timescale_s},
         {"location", runs[k].params.location_text},
         {"cv_time_mean", time_mean(m, kCv)},
         {"cv_at_t_star", {{"0.1", value_at(m, kCv, 0.1)}, {"0.5", value_at(m, kCv, 0.5)}, {"1", value_at(m, kCv, 1.0)}}},
-        {"retention_at_t_star", {{"0", m.front()[kRetention]}, {"0.5", value_at(m, kRetention, 0.5)},
-                                 {"1", value_at(m, kRetention, 1.0)}, {"2", m.back()[kRetention]}}},
-        {"retention_max", m[peak][kRetention]},
-        {"t_star_of_retention_max", m[peak][kT]},
+        {"retention_at_t_star", {{"0", m.front().retention}, {"0.5", value_at(m, kRetention, 0.5)},
+                                 {"1", value_at(m, kRetention, 1.0)}, {"2", m.back().retention}}},
+        {"retention_max", m[peak].retention},
+        {"t_star_of_retention_max", m[peak].t_star},
         {"mean_ac_ng_ml_time_mean", time_mean(m, kMeanAc)},
         {"mass_balance_max_rel_error", runs[k].summary["mass_balance_max_rel_error"]},
         {"wall_s", runs[k].summary["wall_s"]}};
@@ -102,4 +104,4 @@ nlohmann::json run_compare_routes(const scenario::Scenario& sc, const EyeModel& 
   return j;
 }
 
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

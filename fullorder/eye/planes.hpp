@@ -1,15 +1,16 @@
 #pragma once
-// Output helpers shared by the scenario steps (see field_helpers.cpp).
-#include "fem/fe_space.hpp"
-#include "fem/point_locator.hpp"
-#include "io/field_output.hpp"
-#include "mesh/anterior_segment_geometry.hpp"
-#include "scenario/scenario.hpp"
+// Output helpers of the eye model's steps: the P2 geometry for XDMF Tetrahedron_10 grids,
+// the mid-planes of the paper's contour figures (Figures 2-3), plane sampling of FE fields.
+#include "aqueous/fem/fe_space.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/io/field_output.hpp"
+#include "aqueous/mesh/anterior_segment_geometry.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <string_view>
 #include <vector>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 
 /// Quadratic geometry of a P2 space for the XDMF Tetrahedron_10 grid.
 io::P2Geometry p2_geometry(const fem::FESpace& space);
@@ -25,4 +26,4 @@ void write_plane(io::Hdf5Writer& out, const io::PlaneGrid& grid, const fem::Poin
 Eigen::MatrixXd sample_plane(const io::PlaneGrid& grid, const fem::PointLocator& locator, const fem::FESpace& space,
                              const Eigen::VectorXd& u);
 
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

@@ -1,31 +1,34 @@
 #pragma once
-// One full-order transport run of a scenario (issue 4 item 6): route, release
-// timescale and source location in; snapshots, metrics and summary out.
-#include "eye_cache.hpp"
-#include "physics/transport.hpp"
-#include "physics/transport_metrics.hpp"
-#include "pipeline.hpp"
-#include "scenario/scenario.hpp"
+// One full-order transport run of the eye: eq. (4) with the sources of eqs. (5)-(7)
+// (injection bolus, implant release, lens release) on the eye model's mesh and flow
+// basis; route, release timescale and source location in; the metrics of Figures 4-5,
+// snapshots for the reduced models and mid-plane samples (Figure 3) out.
+#include "aqueous/common/progress.hpp"
+#include "aqueous/eye/eye_model.hpp"
+#include "aqueous/physics/transport.hpp"
+#include "aqueous/physics/transport_metrics.hpp"
+#include "aqueous/scenario/scenario.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <array>
 #include <memory>
-#include <span>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
-namespace aqueous::app {
+namespace aqueous::eye {
 
-/// What `--route`, `--timescale-s` and `--location` ask for (empty: scenario defaults).
+/// What a run asks for (empty: the scenario's defaults). The same parameters mean the
+/// same for the full order (`aqueous transport`) and the reduced models (`aqueous query`).
 struct TransportRequest {
   std::string route;                  ///< "injection", "implant" or "lens"
   std::optional<double> timescale_s;  ///< 1/gamma (implant) or tau (lens) [s]
   std::string location;               ///< implant: angle [deg]; injection: "X,Y,Z" [mm]
   bool conforming_implant = false;    ///< release from the mesh's implant region instead of the immersed rod
   bool write_snapshots = true;        ///< transport.h5/.xdmf with c at every output time
-  bool keep_states = false;           ///< also return c at every output time (TransportStep::states)
+  bool keep_states = false;           ///< also return c at every output time (TransportRun::states)
 };
 
 /// Resolved parameters of a run (SI), as written to transport.h5 and the summary.
@@ -40,13 +43,29 @@ struct TransportRunParams {
   double diffusivity_m2_s = 0.0;
 };
 
-/// One row of metrics.csv.
+/// The columns of metrics.csv, in order.
 inline const std::vector<std::string> kMetricsHeader = {
     "t_s", "t_star", "retention", "cleared", "in_source", "mean_ac_ng_ml", "q1", "q2", "q3", "q4", "cv"};
 
-struct TransportStep {
+/// One output time of a run (one row of metrics.csv).
+struct MetricsRow {
+  double t_s = 0, t_star = 0;
+  double retention = 0;                  ///< drug in the fluid / dose
+  double cleared = 0;                    ///< drug out through the TM / dose
+  double in_source = 0;                  ///< drug still in the implant or lens / dose
+  double mean_ac_ng_ml = 0;              ///< mean concentration in the anterior chamber
+  std::array<double, 4> quadrant_ng_ml{};  ///< mean concentration per AC quadrant (Figure 4's CV)
+  double cv = 0;                         ///< coefficient of variation of the quadrant means
+  /// The row in kMetricsHeader's order.
+  std::array<double, 11> columns() const {
+    return {t_s, t_star, retention, cleared, in_source, mean_ac_ng_ml,
+            quadrant_ng_ml[0], quadrant_ng_ml[1], quadrant_ng_ml[2], quadrant_ng_ml[3], cv};
+  }
+};
+
+struct TransportRun {
   TransportRunParams params;
-  std::vector<std::array<double, 11>> metrics;  ///< columns of kMetricsHeader (q1..q4 in ng/mL)
+  std::vector<MetricsRow> metrics;              ///< one per output time
   nlohmann::json summary;                       ///< as written to transport_summary.json
   std::vector<double> times_s;                  ///< output times
   Eigen::MatrixXd states;                       ///< n x n_times, c [mol/m^3] (keep_states only)
@@ -74,13 +93,17 @@ double time_mean_after_first(std::span<const double> t, std::span<const double> 
 /// Output times t_k = t_char * t_star_end * k / (n_times - 1) of a run.
 std::vector<double> transport_output_times(const scenario::Scenario& sc, double t_char_s);
 
+/// The implant angle of a --location value [deg].
+/// @throws InputError naming --location if it is not a finite number
+double parse_implant_angle_deg(const std::string& text);
+
 /// Validates the request against the scenario (route, timescale, location) without the mesh.
 /// @throws InputError naming --route / --timescale-s / --location
 void check_transport_request(const scenario::Scenario& sc, const TransportRequest& request);
 
 /// Runs eq. (4)-(7) on the eye model and writes out_dir/{transport.h5, transport.xdmf,
 /// metrics.csv, transport_summary.json} (each atomically).
-TransportStep run_transport_step(const scenario::Scenario& sc, const EyeModel& eye, const TransportRequest& request,
-                                 const std::string& out_dir, const Log& log);
+TransportRun run_transport(const scenario::Scenario& sc, const EyeModel& eye, const TransportRequest& request,
+                           const std::string& out_dir, const Log& log);
 
-}  // namespace aqueous::app
+}  // namespace aqueous::eye

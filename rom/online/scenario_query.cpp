@@ -1,0 +1,118 @@
+// Reduced models queried in the full order's terms (see scenario_query.hpp).
+#include "aqueous/rom/online/scenario_query.hpp"
+
+#include "aqueous/common/error.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace aqueous::rom {
+
+ResolvedQuery resolve_query(const scenario::Scenario& sc, const RouteModel& model, const eye::TransportRequest& request) {
+  eye::check_transport_request(sc, request);
+  ResolvedQuery rq;
+  rq.route = route_from_string(request.route, "--route");
+  if (rq.route != model.route) throw InputError("--route " + request.route + ": the model is of another route");
+  Query& q = rq.query;
+  q.dose = sc.drug.dose_kg / sc.drug.molecular_weight_kg_mol;
+  const auto& tr = sc.transport;
+  if (rq.route == Route::injection) {
+    q.location_m = request.location.empty() ? tr.injection_location_m : scenario::parse_point_mm(request.location, "--location");
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.4g,%.4g,%.4g", q.location_m.x() * 1e3, q.location_m.y() * 1e3, q.location_m.z() * 1e3);
+    rq.location_text = buf;
+    double ac_volume = 0.0;
+    for (const auto& o : model.outputs)
+      if (o.name == "ac") ac_volume = o.volume_m3;
+    if (!(ac_volume > 0.0)) throw InputError("the injection model has no 'ac' output (volume for t_char = V_AC / Q)");
+    rq.t_char_s = ac_volume / sc.fluid.inflow_m3_s;
+  } else {
+    q.timescale_s = request.timescale_s.value_or(rq.route == Route::implant ? tr.implant_timescale_s : tr.lens_timescale_s);
+    rq.t_char_s = q.timescale_s;
+    if (rq.route == Route::implant) {
+      q.location_deg = request.location.empty() ? sc.geometry.implant_angle_deg : eye::parse_implant_angle_deg(request.location);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.6g", q.location_deg);
+      rq.location_text = buf;
+    }
+  }
+  q.times_s = eye::transport_output_times(sc, rq.t_char_s);
+  return rq;
+}
+
+void check_hard_range(const RouteModel& m, const Query& q) {
+  if (m.route == Route::injection) return;
+  const double lo = m.trained.timescale_min_s, hi = m.trained.timescale_max_s;
+  if (lo > 0 && (q.timescale_s < lo / 10 || q.timescale_s > hi * 10))
+    throw InputError("--timescale-s " + std::to_string(q.timescale_s) + ": outside the hard range [" +
+                     std::to_string(lo / 10) + ", " + std::to_string(hi * 10) + "] s of this model (trained on [" +
+                     std::to_string(lo) + ", " + std::to_string(hi) + "])");
+}
+
+QueryMetrics query_metrics(const scenario::Scenario& sc, const QueryResult& r, double t_char_s, double dose_mol) {
+  const double to_ng_ml = eye::ng_ml_per_mol_m3(sc);
+  auto mean_of = [&](const std::string& name, std::size_t k) {
+    for (const auto& o : r.outputs)
+      if (o.name == name) return o.mean[k] * to_ng_ml;
+    return std::nan("");
+  };
+  QueryMetrics m;
+  for (std::size_t k = 0; k < r.times_s.size(); ++k) {
+    eye::MetricsRow row;
+    row.t_s = r.times_s[k];
+    row.t_star = r.times_s[k] / t_char_s;
+    row.retention = r.retention[k];
+    row.cleared = r.cleared[k] / dose_mol;
+    row.in_source = r.in_source[k] / dose_mol;
+    row.mean_ac_ng_ml = mean_of("ac", k);
+    for (int q = 0; q < 4; ++q) row.quadrant_ng_ml[q] = mean_of("q" + std::to_string(q + 1), k);
+    row.cv = r.cv[k];
+    m.rows.push_back(row);
+    m.retention_error.push_back(r.estimated ? r.retention_error[k] : std::nan(""));
+    m.cv_error.push_back(r.estimated ? r.cv_error[k] : std::nan(""));
+    m.field_error.push_back(r.estimated && k < r.field_error.size() ? r.field_error[k] : std::nan(""));
+  }
+  return m;
+}
+
+nlohmann::json query_summary(const RouteModel& model, const eye::TransportRequest& request, const ResolvedQuery& rq,
+                             const QueryResult& res, const QueryMetrics& metrics) {
+  const auto& rows = metrics.rows;
+  std::size_t peak = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].mean_ac_ng_ml > rows[peak].mean_ac_ng_ml) peak = k;
+  nlohmann::json j = {{"route", request.route},
+                      {"timescale_s", rq.query.timescale_s},
+                      {"location", rq.location_text},
+                      {"t_char_s", rq.t_char_s},
+                      {"rank", model.rank()},
+                      {"solve_ms", res.solve_s * 1e3},
+                      {"peak_mean_ac_ng_ml", rows[peak].mean_ac_ng_ml},
+                      {"t_star_of_peak", rows[peak].t_star},
+                      {"cv_time_mean", eye::time_mean_after_first(res.times_s, res.cv)},
+                      {"final", {{"retention", rows.back().retention}, {"cleared", rows.back().cleared},
+                                 {"in_source", rows.back().in_source}, {"cv", rows.back().cv}}},
+                      {"mass_balance_error", res.mass_balance_error},
+                      {"warnings", res.warnings}};
+  if (res.estimated) {
+    double ret_err = 0, cv_err = 0;
+    for (double e : res.retention_error) ret_err = std::max(ret_err, e);
+    for (double e : res.cv_error) cv_err = std::max(cv_err, e);
+    j["error_estimate"] = {{"relative_l2_field", res.relative_field_error},
+                           {"max_retention", ret_err},
+                           {"max_cv", cv_err},
+                           {"initial_field", res.initial_error}};
+  }
+  return j;
+}
+
+mesh::Mesh mesh_from_rom(const MeshData& data) {
+  mesh::Mesh m;
+  m.vertices = data.vertices;
+  m.cells = data.cells;
+  m.cell_region = data.cell_region;
+  for (std::size_t k = 0; k < data.region_names.size(); ++k) m.regions.push_back({data.region_names[k], data.region_tags[k]});
+  return m;
+}
+
+}  // namespace aqueous::rom
