@@ -16,6 +16,8 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(AQUEOUS_BUILD_TESTS "Build the test suite" ON)
+# The static libraries also go into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # ---- Dependencies: Debian packages only, nothing downloaded --------------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
