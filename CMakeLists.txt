@@ -62,6 +62,10 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR}/rom ${AQUEOUS_BUILD_INCLUDE_DIR}/aqueous/
 add_subdirectory(fullorder)
 add_subdirectory(rom)
 add_subdirectory(apps)
+option(AQUEOUS_BUILD_PYTHON "Build the Python module" ON)
+if(AQUEOUS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(AQUEOUS_BUILD_TESTS)
   enable_testing()

@@ -12,6 +12,7 @@ packages=(
   libopenblas0-pthread libeigen3-dev libspectra-dev libsundials-dev libhdf5-dev libsuitesparse-dev
   libgmsh-dev libgtest-dev libcli11-dev libtoml11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib python3-h5py python3-scipy
+  pybind11-dev python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do
