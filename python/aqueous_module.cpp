@@ -290,12 +290,6 @@ py::array_t<double> stacked_array(const std::vector<std::vector<double>>& v, boo
   return a;
 }
 
-py::array_t<double> vector_array(const std::vector<double>& v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
 // ---- ROM -----------------------------------------------------------------------
 
 /// What one query computes, copied out of the library's result (no Python objects:
@@ -440,17 +434,49 @@ public:
 
     unsigned n_threads = threads > 0 ? static_cast<unsigned>(threads) : std::max(1u, std::thread::hardware_concurrency());
     n_threads = static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n_threads, n)));
-    std::vector<PointResult> results(n);
+    // Results go straight into the output arrays (allocated here, filled without the GIL):
+    // a batch keeps no library result alive, so its memory is reused from point to point.
+    const py::ssize_t nt = n ? static_cast<py::ssize_t>(eye::transport_output_times(*sc, 1.0).size()) : 0;
+    const py::ssize_t np_ = static_cast<py::ssize_t>(n);
+    enum Column { t_s, t_star, retention, cleared, in_source, mean_ac, cv, ret_err, cv_err, field_err, n_columns };
+    std::vector<py::array_t<double>> cols;
+    std::vector<double*> col;
+    for (int c = 0; c < n_columns; ++c) {
+      cols.emplace_back(std::vector<py::ssize_t>{np_, nt});
+      col.push_back(cols.back().mutable_data());
+    }
+    py::array_t<double> quadrants(std::vector<py::ssize_t>{np_, nt, 4});
+    py::array_t<double> rel(np_), solve_ms(np_), tsv(np_);
+    double* quad = quadrants.mutable_data();
+    double *rel_d = rel.mutable_data(), *solve_d = solve_ms.mutable_data(), *ts_d = tsv.mutable_data();
+    std::vector<std::vector<std::string>> warnings(n);
     std::vector<std::exception_ptr> errors(n);
     std::atomic<std::size_t> next{0};
     std::atomic<bool> failed{false};
     const auto start = std::chrono::steady_clock::now();
     {
       py::gil_scoped_release unlock;
+      auto store = [&](std::size_t i, PointResult&& p) {
+        const auto& mt = p.metrics;
+        if (static_cast<py::ssize_t>(mt.rows.size()) != nt) throw SolverError("unexpected number of output times");
+        for (py::ssize_t k = 0; k < nt; ++k) {
+          const auto& row = mt.rows[k];
+          const py::ssize_t at = static_cast<py::ssize_t>(i) * nt + k;
+          col[t_s][at] = row.t_s, col[t_star][at] = row.t_star, col[retention][at] = row.retention;
+          col[cleared][at] = row.cleared, col[in_source][at] = row.in_source, col[mean_ac][at] = row.mean_ac_ng_ml;
+          col[cv][at] = row.cv;
+          col[ret_err][at] = mt.retention_error[k], col[cv_err][at] = mt.cv_error[k], col[field_err][at] = mt.field_error[k];
+          for (int j = 0; j < 4; ++j) quad[at * 4 + j] = row.quadrant_ng_ml[j];
+        }
+        rel_d[i] = p.res.estimated && !outputs_only ? p.res.relative_field_error : std::nan("");
+        solve_d[i] = p.res.solve_s * 1e3;
+        ts_d[i] = p.rq.query.timescale_s;
+        warnings[i] = std::move(p.res.warnings);
+      };
       auto work = [&](rom::RouteEvaluator& ev) {
         for (std::size_t i = next++; i < n && !failed; i = next++) {
           try {
-            results[i] = evaluate_point(*sc, m, ev, requests[i], outputs_only, estimate);
+            store(i, evaluate_point(*sc, m, ev, requests[i], outputs_only, estimate));
           } catch (...) {
             errors[i] = std::current_exception();
             failed = true;
@@ -485,30 +511,16 @@ public:
       }
 
     BatchOut out;
-    std::vector<std::vector<eye::MetricsRow>> rows(n);
-    std::vector<std::vector<double>> ret_err(n), cv_err(n), field_err(n);
-    std::vector<double> rel(n), solve_ms(n), tsv(n);
-    py::list warnings;
-    for (std::size_t i = 0; i < n; ++i) {
-      auto& p = results[i];
-      rows[i] = std::move(p.metrics.rows);
-      ret_err[i] = std::move(p.metrics.retention_error);
-      cv_err[i] = std::move(p.metrics.cv_error);
-      field_err[i] = std::move(p.metrics.field_error);
-      rel[i] = p.res.estimated && !outputs_only ? p.res.relative_field_error : std::nan("");
-      solve_ms[i] = p.res.solve_s * 1e3;
-      tsv[i] = p.rq.query.timescale_s;
-      warnings.append(py::cast(p.res.warnings));
-    }
-    fill_metrics(out, rows, true);
-    out.error_estimate = stacked_array(ret_err, true);
-    out.cv_error_estimate = stacked_array(cv_err, true);
-    out.field_error_estimate = stacked_array(field_err, true);
-    out.relative_field_error_estimate = vector_array(rel);
-    out.solve_ms = vector_array(solve_ms);
-    out.timescale_s = vector_array(tsv);
+    out.t_s = cols[t_s], out.t_star = cols[t_star], out.retention = cols[retention], out.cleared = cols[cleared];
+    out.in_source = cols[in_source], out.mean_ac_ng_ml = cols[mean_ac], out.cv = cols[cv], out.quadrants = quadrants;
+    out.error_estimate = cols[ret_err];
+    out.cv_error_estimate = cols[cv_err];
+    out.field_error_estimate = cols[field_err];
+    out.relative_field_error_estimate = rel;
+    out.solve_ms = solve_ms;
+    out.timescale_s = tsv;
     out.rank = m.rank();
-    out.warnings = warnings;
+    out.warnings = py::cast(warnings);
     out.wall_s = wall_s;
     out.threads = static_cast<int>(n_threads);
     return py::cast(std::move(out));
