@@ -558,11 +558,23 @@ py::object run_transport(const py::object& scenario, const std::string& route, c
   const std::filesystem::path cache_root =
       cache.is_none() ? eye::default_cache_root() : std::filesystem::path(to_path(cache, "cache"));
   if (!log.is_none() && !PyCallable_Check(log.ptr())) type_error("log must be a callable taking one string, or None");
+  // The library may copy the sink while the GIL is released: it holds a plain pointer (no
+  // reference counting); the first exception the callable raises stops the forwarding and is
+  // raised after the run.
+  struct Forward {
+    PyObject* fn = nullptr;
+    std::exception_ptr error;
+  } forward{log.is_none() ? nullptr : log.ptr(), nullptr};
   Log sink = no_log;
-  if (!log.is_none())
-    sink = [log](const std::string& msg) {
+  if (forward.fn)
+    sink = [f = &forward](const std::string& msg) {
       py::gil_scoped_acquire lock;
-      log(msg);
+      if (f->error) return;
+      try {
+        py::handle(f->fn)(msg);
+      } catch (...) {
+        f->error = std::current_exception();
+      }
     };
   eye::check_transport_request(*sc, r);
   std::optional<eye::TransportRun> run;
@@ -571,6 +583,7 @@ py::object run_transport(const py::object& scenario, const std::string& route, c
     const eye::EyeModel eye = eye::load_or_build_eye(*sc, cache_root, sink);
     run.emplace(eye::run_transport(*sc, eye, r, dir, sink));
   }
+  if (forward.error) std::rethrow_exception(forward.error);
   TransportOut out;
   fill_metrics(out, {run->metrics}, false);
   out.summary = to_python(run->summary);
@@ -644,17 +657,30 @@ PYBIND11_MODULE(aqueous, m) {
 
   py::class_<QueryOut, Metrics> qr(m, "QueryResult", "one reduced-model query (arrays over the output times)");
   def_estimates(qr);
-  qr.def_readonly("summary", &QueryOut::summary, "what `aqueous query` prints");
+  qr.def_readonly("summary", &QueryOut::summary, "what `aqueous query` prints")
+      .def("__repr__", [](const QueryOut& q) {
+        return "<aqueous.QueryResult " + py::str(q.summary["route"]).cast<std::string>() + ", " +
+               std::to_string(py::len(q.t_s)) + " output times, rank " + std::to_string(q.rank) + ">";
+      });
 
   py::class_<BatchOut, Metrics> br(m, "QueryBatch", "many reduced-model queries (arrays points x output times)");
   def_estimates(br);
   br.def_readonly("timescale_s", &BatchOut::timescale_s, "the release timescale of each point [s]")
       .def_readonly("wall_s", &BatchOut::wall_s, "wall time of the evaluations [s]")
-      .def_readonly("threads", &BatchOut::threads, "threads used");
+      .def_readonly("threads", &BatchOut::threads, "threads used")
+      .def("__repr__", [](const BatchOut& b) {
+        const auto shape = py::array(b.retention).request().shape;
+        return "<aqueous.QueryBatch " + std::to_string(shape[0]) + " points x " + std::to_string(shape[1]) +
+               " output times, rank " + std::to_string(b.rank) + ">";
+      });
 
   py::class_<TransportOut, Metrics> tr(m, "TransportResult", "one full-order transport run");
   tr.def_readonly("summary", &TransportOut::summary, "transport_summary.json")
-      .def_readonly("out_dir", &TransportOut::out_dir);
+      .def_readonly("out_dir", &TransportOut::out_dir)
+      .def("__repr__", [](const TransportOut& t) {
+        return "<aqueous.TransportResult " + std::to_string(py::len(t.t_s)) + " output times in " +
+               py::str(t.out_dir).cast<std::string>() + ">";
+      });
 
   py::class_<Rom>(m, "Rom", "a reduced-model file rom.h5 written by `aqueous train`")
       .def(py::init<const py::object&>(), py::arg("path"))

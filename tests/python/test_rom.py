@@ -10,6 +10,7 @@ import math
 import os
 import pathlib
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -183,6 +184,16 @@ def test_query_many_equals_single(rom, tiny):
     assert lens.retention.shape == (3, N_TIMES)
 
 
+def test_python_threads_share_a_rom(rom, tiny):
+    angles = np.linspace(-28.0, 28.0, 16)
+    ref = rom.query_many("implant", timescale_s=4e6, location=angles, scenario=tiny, threads=1)
+    with ThreadPoolExecutor(4) as pool:
+        got = list(pool.map(lambda a: rom.query("implant", 4e6, float(a), tiny), angles))
+    for i, r in enumerate(got):
+        np.testing.assert_array_equal(r.mean_ac_ng_ml, ref.mean_ac_ng_ml[i])
+    assert "QueryResult" in repr(got[0]) and "16 points" in repr(ref)
+
+
 def test_bad_input(rom, tiny, tmp_path):
     with pytest.raises(ValueError, match="timescale_s"):
         rom.query("implant", timescale_s=1e12, location=0.0, scenario=tiny)
@@ -243,3 +254,15 @@ def test_run_transport_equals_cli(run_cli, cache, work):
     for name in ["t_s", "t_star", "retention", "cleared", "in_source", "mean_ac_ng_ml", "q1", "q2", "q3", "q4", "cv"]:
         same_as_csv(cols[name], cli[name], name)
     assert r.summary["n_dofs"] > 0
+    assert all(isinstance(line, str) for line in lines)
+
+
+def test_run_transport_log_error(cache, work):
+    sc = aqueous.Scenario.load("paper", {"transport.n_times": 5}, preset="tiny")
+
+    def log(line):
+        raise ZeroDivisionError("from the log callback")
+    with pytest.raises(ZeroDivisionError, match="log callback"):
+        aqueous.run_transport(sc, "lens", out_dir=work / "t_log", cache=cache, log=log)
+    with pytest.raises(TypeError, match="out_dir"):
+        aqueous.run_transport(sc, "lens", cache=cache)
