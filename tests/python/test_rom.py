@@ -21,6 +21,8 @@ N_TIMES = 41
 TRAIN = ["train", "--preset", "tiny", "--quiet", "--set", f"transport.n_times={N_TIMES}",
          "--routes", "implant,lens", "--max-runs", "4", "--n-timescales", "3", "--n-angles", "4",
          "--implant-grid-step-deg", "5", "--implant-location-deg", "-30:30"]
+TRAIN_INJECTION = ["train", "--preset", "tiny", "--quiet", "--set", f"transport.n_times={N_TIMES}",
+                   "--routes", "injection", "--max-runs", "3", "--transient-boluses", "0", "--calibrate", "0"]
 CSV_COLUMNS = ["t_s", "retention", "cv", "mean_ac_ng_ml", "q1", "q2", "q3", "q4",
                "error_estimate", "cv_error_estimate"]
 
@@ -58,6 +60,13 @@ def rom_path(work, run_cli):
         return pathlib.Path(given)
     out = work / "rom.h5"
     run_cli(*TRAIN, "--out", out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def injection_rom_path(work, run_cli):
+    out = work / "rom_injection.h5"
+    run_cli(*TRAIN_INJECTION, "--out", out)
     return out
 
 
@@ -148,6 +157,39 @@ def test_query_equals_cli(rom, rom_path, tiny, run_cli, work):
     assert np.isfinite(r.relative_field_error_estimate)
     assert np.all(np.isfinite(r.field_error_estimate))
     assert r.summary["error_estimate"]["relative_l2_field"] == r.relative_field_error_estimate
+
+
+def test_injection_query_equals_cli(injection_rom_path, tiny, run_cli, work):
+    rom = aqueous.Rom(injection_rom_path)
+    assert rom.routes == ["injection"]
+    point = (0.5, -0.3, 1.1)  # mm; formatted so that it parses to the doubles of the CLI's text
+    out = work / "qi"
+    run_cli("query", "--rom", injection_rom_path, "--preset", "tiny", "--set", f"transport.n_times={N_TIMES}",
+            "--route", "injection", "--location", "0.5,-0.3,1.1", "--out", out)
+    r = rom.query("injection", location=point, scenario=tiny)
+    cli = read_csv(out / "metrics.csv")
+    cols = columns_of(r)
+    for name in CSV_COLUMNS:
+        same_as_csv(cols[name], cli[name], name)
+    summary = json.loads((out / "query.json").read_text())
+    mine = dict(r.summary)
+    mine.pop("solve_ms"), summary.pop("solve_ms")
+    same_json(mine, summary)
+    # outputs only: the same outputs from the adjoint, no field estimate
+    o = rom.query("injection", location=np.array(point), scenario=tiny, outputs_only=True)
+    np.testing.assert_allclose(o.mean_ac_ng_ml, r.mean_ac_ng_ml, rtol=1e-12, atol=1e-300)
+    assert math.isnan(o.relative_field_error_estimate)
+    points = np.array([point, (1.0, 0.5, 1.0), (-0.8, 0.2, 1.2)])
+    b = rom.query_many("injection", location=points, scenario=tiny, threads=2)
+    assert b.retention.shape == (3, N_TIMES)
+    for i, p in enumerate(points):
+        s1 = rom.query("injection", location=tuple(p), scenario=tiny)
+        np.testing.assert_array_equal(b.mean_ac_ng_ml[i], s1.mean_ac_ng_ml)
+        np.testing.assert_array_equal(b.error_estimate[i], s1.error_estimate)
+    with pytest.raises(ValueError, match="location"):
+        rom.query_many("injection", location=[1.0, 2.0], scenario=tiny)
+    with pytest.raises(ValueError, match="implant"):
+        rom.query("implant", scenario=tiny)
 
 
 def test_query_options(rom, tiny):
