@@ -187,11 +187,20 @@ PyScenario load_scenario(const py::object& name_arg, const py::object& overrides
   const std::string name = to_path(name_arg, "name");
   std::vector<std::string> sets;
   if (!overrides.is_none()) {
-    if (!py::isinstance<py::dict>(overrides)) type_error("overrides must be a dict {\"section.key\": value}");
-    for (auto kv : py::reinterpret_borrow<py::dict>(overrides)) {
-      if (!py::isinstance<py::str>(kv.first)) type_error("overrides: keys must be strings such as \"drug.dose_ug\"");
-      const std::string key = kv.first.cast<std::string>();
-      sets.push_back(key + "=" + toml_text(kv.second, key));
+    if (py::isinstance<py::list>(overrides) || py::isinstance<py::tuple>(overrides)) {
+      for (auto item : overrides) {  // the CLI's --set texts as they are
+        if (!py::isinstance<py::str>(item)) type_error("overrides: a list holds \"section.key=value\" strings");
+        sets.push_back(item.cast<std::string>());
+      }
+    } else if (!py::isinstance<py::dict>(overrides)) {
+      type_error("overrides must be a dict {\"section.key\": value} or a list of \"section.key=value\" strings");
+    }
+    if (py::isinstance<py::dict>(overrides)) {
+      for (auto kv : py::reinterpret_borrow<py::dict>(overrides)) {
+        if (!py::isinstance<py::str>(kv.first)) type_error("overrides: keys must be strings such as \"drug.dose_ug\"");
+        const std::string key = kv.first.cast<std::string>();
+        sets.push_back(key + "=" + toml_text(kv.second, key));
+      }
     }
   }
   if (!preset.is_none()) {

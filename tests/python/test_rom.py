@@ -275,6 +275,8 @@ def test_scenario_overrides_scale_dose(rom, tiny):
     half = aqueous.Scenario.load("paper", {"transport.n_times": N_TIMES, "drug.dose_ug": 5}, preset="tiny")
     assert half.dose_ug == pytest.approx(5.0) and tiny.dose_ug == pytest.approx(10.0)
     assert half.mesh_preset == "tiny"
+    texts = aqueous.Scenario.load("paper", [f"transport.n_times={N_TIMES}", "drug.dose_ug=5"], preset="tiny")
+    assert texts.overrides == half.overrides and texts.values == half.values
     a = rom.query("implant", 5e6, 12.5, tiny)
     b = rom.query("implant", 5e6, 12.5, half)
     np.testing.assert_allclose(b.retention, a.retention, rtol=1e-12, atol=1e-15)
