@@ -20,31 +20,8 @@ option(AQUEOUS_BUILD_TESTS "Build the test suite" ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # ---- Dependencies: Debian packages only, nothing downloaded --------------
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenMP REQUIRED COMPONENTS CXX)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(nlohmann_json 3.10 REQUIRED)
-find_package(toml11 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(SUNDIALS 6 REQUIRED)  # CVODE for transient transport (fullorder/time)
-
-# Gmsh ships no CMake config on Debian 12: locate header and library.
-find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
-find_library(GMSH_LIBRARY gmsh REQUIRED)
-add_library(Gmsh::gmsh UNKNOWN IMPORTED)
-set_target_properties(Gmsh::gmsh PROPERTIES IMPORTED_LOCATION "${GMSH_LIBRARY}"
-                      INTERFACE_INCLUDE_DIRECTORIES "${GMSH_INCLUDE_DIR}")
-
-# SuiteSparse 5.x on Debian 12 has no CMake config either.
-find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-foreach(lib cholmod umfpack klu amd colamd camd ccolamd btf suitesparseconfig)
-  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
-  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
-endforeach()
-add_library(SuiteSparse::all INTERFACE IMPORTED)
-set_target_properties(SuiteSparse::all PROPERTIES
-  INTERFACE_INCLUDE_DIRECTORIES "${SUITESPARSE_INCLUDE_DIR}"
-  INTERFACE_LINK_LIBRARIES "${SUITESPARSE_LIBRARIES}")
+include(cmake/aqueousDependencies.cmake)
+find_package(CLI11 REQUIRED)  # the executable only
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
@@ -66,6 +43,7 @@ option(AQUEOUS_BUILD_PYTHON "Build the Python module" ON)
 if(AQUEOUS_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
+include(cmake/install.cmake)
 
 if(AQUEOUS_BUILD_TESTS)
   enable_testing()

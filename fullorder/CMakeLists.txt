@@ -9,8 +9,10 @@ target_include_directories(aqueous_fullorder PUBLIC
 target_link_libraries(aqueous_fullorder
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE Gmsh::gmsh SuiteSparse::all hdf5::hdf5 toml11::toml11 OpenMP::OpenMP_CXX)
-# Paths of shipped data (scenarios, parameters) for defaults and tests.
-target_compile_definitions(aqueous_fullorder PUBLIC AQUEOUS_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# The shipped data (scenarios, parameters) when run from the build tree; an installed
+# copy finds <prefix>/share/aqueous/data instead (scenario::data_dir()).
+target_compile_definitions(aqueous_fullorder PRIVATE AQUEOUS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+set_target_properties(aqueous_fullorder PROPERTIES EXPORT_NAME fullorder)
 
 add_subdirectory(common)
 add_subdirectory(mesh)

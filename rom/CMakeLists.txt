@@ -26,6 +26,7 @@ add_library(aqueous_rom STATIC
   offline/verification.cpp
 )
 target_link_libraries(aqueous_rom PUBLIC aqueous_fullorder)
+set_target_properties(aqueous_rom PROPERTIES EXPORT_NAME rom)
 # The modal solve multiplies complex numbers per mode and output time; without this GCC
 # calls __muldc3 (C99 Annex G inf/NaN recovery) for each product. Its operands are finite.
 set_source_files_properties(lti_solver.cpp PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")

@@ -8,6 +8,7 @@
 #include "aqueous/rom/rom_file.hpp"
 
 #include <cstdio>
+#include <optional>
 
 namespace aqueous::app {
 
@@ -25,10 +26,17 @@ Command add_train_command(CLI::App& root) {
   add_scenario_options(*cmd, *opts, /*out_required=*/false);
   cmd->get_option("--out")->description("the ROM file to write (rom.h5)")->required();
   cmd->add_option("--routes", *routes, "comma-separated routes to train")->capture_default_str();
-  cmd->add_option("--tol", s->tolerance, "greedy stop: max estimated relative L2 field error over the training set")
-      ->capture_default_str();
-  cmd->add_option("--max-runs", s->max_runs, "full-order runs per route at most")->capture_default_str();
-  cmd->add_option("--pod-tol", s->pod_tolerance, "POD: discarded / total energy")->capture_default_str();
+  // per-route defaults (rom/offline/greedy_training.hpp); a value given here applies to every route trained
+  auto tol = std::make_shared<std::optional<double>>();
+  auto max_runs = std::make_shared<std::optional<int>>();
+  auto pod_tol = std::make_shared<std::optional<double>>();
+  auto calibrate = std::make_shared<std::optional<double>>();
+  cmd->add_option("--tol", *tol,
+                  "greedy stop: max estimated relative L2 field error over the training set (default: implant 1e-3, "
+                  "lens 1e-6, injection 1e-3)");
+  cmd->add_option("--max-runs", *max_runs, "full-order runs per route at most (default 7)");
+  cmd->add_option("--pod-tol", *pod_tol,
+                  "POD: discarded / total energy (default: implant 3e-5, lens 1e-10, injection 1e-5)");
   cmd->add_option("--implant-timescale-s", *implant_T, "implant training range of 1/gamma [s], lo:hi")->capture_default_str();
   cmd->add_option("--implant-location-deg", *implant_a, "implant training range of the angle [deg], lo:hi")
       ->capture_default_str();
@@ -40,9 +48,9 @@ Command add_train_command(CLI::App& root) {
   cmd->add_option("--implant-grid-step-deg", s->implant_grid_step_deg,
                   "angle step of the interpolated implant source (reduced source and estimator data per node)")
       ->capture_default_str();
-  cmd->add_option("--calibrate", s->calibration_target,
-                  "> 0: scale the estimator by leave-one-out so that its smallest effectivity on a left-out run is this")
-      ->capture_default_str();
+  cmd->add_option("--calibrate", *calibrate,
+                  "scale the estimator by leave-one-out so that its smallest effectivity on a left-out run is this "
+                  "(default 1.5; 0: uncalibrated)");
   cmd->add_option("--transient-boluses", s->transient_boluses,
                   "injection: also put the early transients of this many random boluses in the basis (0: none; docs/rom.md)")
       ->capture_default_str()
@@ -61,6 +69,12 @@ Command add_train_command(CLI::App& root) {
       "Example: aqueous train --config paper --preset coarse --routes implant,lens --out out/rom.h5");
   return {cmd, [=]() {
             rom::TrainSettings t = *s;
+            for (rom::RouteTraining* rt : {&t.implant, &t.lens, &t.injection}) {
+              if (*tol) rt->tolerance = **tol;
+              if (*max_runs) rt->max_runs = **max_runs;
+              if (*pod_tol) rt->pod_tolerance = **pod_tol;
+              if (*calibrate) rt->calibration_target = **calibrate;
+            }
             t.routes = split_comma_list(*routes);
             if (t.routes.empty()) throw InputError("--routes '" + *routes + "' names no route");
             for (const auto& r : t.routes) rom::route_from_string(r, "--routes");
@@ -69,8 +83,10 @@ Command add_train_command(CLI::App& root) {
             t.lens_timescale_s = parse_range(*lens_T, "--lens-timescale-s");
             if (t.implant_timescale_s[0] <= 0 || t.lens_timescale_s[0] <= 0)
               throw InputError("--implant-timescale-s / --lens-timescale-s: timescales must be positive");
-            if (!(t.tolerance > 0)) throw InputError("--tol must be positive");
-            if (t.max_runs < 3) throw InputError("--max-runs " + std::to_string(t.max_runs) + ": at least 3 runs per route");
+            if (*tol && !(**tol > 0)) throw InputError("--tol must be positive");
+            if (*pod_tol && !(**pod_tol > 0 && **pod_tol < 1)) throw InputError("--pod-tol must be in (0, 1)");
+            if (*calibrate && !(**calibrate >= 0)) throw InputError("--calibrate must be >= 0");
+            if (*max_runs && **max_runs < 3) throw InputError("--max-runs " + std::to_string(**max_runs) + ": at least 3 runs per route");
             if (t.n_timescales < 2 || t.n_angles < 4 || t.n_lens_timescales < 3)
               throw InputError("--n-timescales >= 2, --n-angles >= 4 and --n-lens-timescales >= 3 are needed");
             const std::filesystem::path out = opts->out_dir;

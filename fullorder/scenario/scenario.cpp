@@ -3,10 +3,12 @@
 
 #include "aqueous/common/error.hpp"
 
+#include <dlfcn.h>
 #include <toml.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -271,13 +273,29 @@ Eigen::Vector3d parse_point_mm(const std::string& text, const std::string& key) 
   return x * 1e-3;
 }
 
+std::string data_dir() {
+  if (const char* d = std::getenv("AQUEOUS_DATA_DIR"); d && *d) return d;
+  std::error_code ec;
+  // An installed binary or module sits in <prefix>/bin or <prefix>/lib[/...]: walk up to
+  // the prefix that has share/aqueous/data.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&data_dir), &info) != 0 && info.dli_fname) {
+    fs::path p = fs::path(info.dli_fname).is_absolute() ? fs::path(info.dli_fname) : fs::read_symlink("/proc/self/exe", ec);
+    for (int up = 0; up < 4 && !p.empty() && p.has_parent_path() && p != p.parent_path(); ++up) {
+      p = p.parent_path();
+      if (fs::is_directory(p / "share" / "aqueous" / "data" / "scenarios", ec)) return (p / "share" / "aqueous" / "data").string();
+    }
+  }
+  return AQUEOUS_SOURCE_DATA_DIR;
+}
+
 std::string resolve_scenario_path(const std::string& name_or_path) {
   std::error_code ec;
   if (fs::exists(name_or_path, ec)) return name_or_path;
-  const fs::path shipped = fs::path(AQUEOUS_DATA_DIR) / "scenarios" / (name_or_path + ".toml");
+  const fs::path shipped = fs::path(data_dir()) / "scenarios" / (name_or_path + ".toml");
   if (name_or_path.find('/') == std::string::npos && fs::exists(shipped, ec)) return shipped.string();
   throw InputError("scenario '" + name_or_path + "' is neither a file nor a shipped scenario in " +
-                   (fs::path(AQUEOUS_DATA_DIR) / "scenarios").string());
+                   (fs::path(data_dir()) / "scenarios").string() + " (data folder: $AQUEOUS_DATA_DIR)");
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {

@@ -99,6 +99,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 /// Path of a shipped scenario by name ("paper", "physiological") or a path as is.
 std::string resolve_scenario_path(const std::string& name_or_path);
 
+/// The folder of the shipped data (scenarios/, literature/): $AQUEOUS_DATA_DIR if set;
+/// else <prefix>/share/aqueous/data of the installation that holds this code (found from
+/// the executable or shared object it is linked into); else the source tree's data/.
+std::string data_dir();
+
 /// Gravity direction of a posture: upright = -x, supine = -z, or "gx,gy,gz"
 /// (normalised). @throws InputError for anything else or a zero vector.
 Eigen::Vector3d posture_gravity_direction(const std::string& posture);

@@ -154,7 +154,8 @@ ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSe
                                     : route_sources(route, sc, fo);
     if (route == Route::implant) precompute_implant_sources(sources);
     TrainOptions topt;
-    topt.pod.energy_tolerance = s.pod_tolerance;
+    const RouteTraining& rt = s.of(route);
+    topt.pod.energy_tolerance = rt.pod_tolerance;
     topt.build.outputs = fo.outputs;
     topt.injection_handover = route == Route::injection && s.transient_boluses > 0;
 
@@ -207,16 +208,16 @@ ReducedModel train_reduced_model(const scenario::Scenario& sc, const FullOrderSe
       log(msg);
       steps.push_back({{"runs", store.n_runs()}, {"rank", rm.rank()}, {"max_estimate", worst},
                        {"worst", worst_i >= 0 ? run_tag(candidates[worst_i]) : ""}});
-      if (worst_i < 0 || worst <= s.tolerance || store.n_runs() >= s.max_runs) break;
+      if (worst_i < 0 || worst <= rt.tolerance || store.n_runs() >= rt.max_runs) break;
       chosen.push_back(worst_i);
       run(worst_i);
     }
     // leave-one-out calibration of the estimator (rom/route_model.hpp): the smallest
-    // effectivity on a run left out of training is set to calibration_target
+    // effectivity on a run left out of training is set to the route's calibration_target
     nlohmann::json cal_json;
-    if (s.calibration_target > 0 && store.n_runs() >= 3) {
+    if (rt.calibration_target > 0 && store.n_runs() >= 3) {
       log("train " + route_name + ": leave-one-out calibration of the estimator");
-      const Calibration cal = leave_one_out(store, route, fo.ops, sources, topt, s.calibration_target);
+      const Calibration cal = leave_one_out(store, route, fo.ops, sources, topt, rt.calibration_target);
       rm.estimator.calibration = cal.factor;
       rm.estimator.enriched_calibration = cal.enriched_factor;
       cal_json = {{"factor", cal.factor}, {"true_errors", cal.true_errors}, {"estimates", cal.estimates},

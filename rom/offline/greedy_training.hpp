@@ -28,28 +28,44 @@
 #include <nlohmann/json.hpp>
 
 #include <array>
-
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace aqueous::rom {
 
+/// The greedy's stop, the POD truncation and the estimator calibration of one route.
+struct RouteTraining {
+  double tolerance = 1e-3;          ///< greedy stop: max estimated relative L2 field error over the set
+  int max_runs = 7;                 ///< full-order runs at most
+  double pod_tolerance = 1e-5;      ///< discarded / total POD energy
+  double calibration_target = 1.5;  ///< > 0: leave-one-out calibration, min effectivity on left-out runs
+};
+
+/// The defaults are the settings whose models meet the accuracy, effectivity and speed
+/// targets on the coarse eye with the fewest modes (measured by verify, docs/rom.md):
+/// every route calibrated by leave-one-out; the implant POD at 3e-5 on a 3 deg source
+/// grid (rank ~70, where 1e-6 on 1 deg gave rank 162 and a 40x pessimistic estimate);
+/// the lens at 1e-10 with runs to 1e-6 (the CV at short tau needs them); the injection
+/// with the early transients of 200 boluses (field error ~1 %, 0.3-0.5 without them).
 struct TrainSettings {
   std::vector<std::string> routes = {"injection", "implant", "lens"};
-  double tolerance = 0.02;          ///< greedy stop: max relative L2 field estimate over the set
-  int max_runs = 10;                ///< per route
-  double pod_tolerance = 1e-6;      ///< discarded / total POD energy
+  RouteTraining implant{1e-3, 7, 3e-5, 1.5};
+  RouteTraining lens{1e-6, 7, 1e-10, 1.5};
+  RouteTraining injection{1e-3, 7, 1e-5, 1.5};
+  RouteTraining& of(Route route) { return route == Route::implant ? implant : route == Route::lens ? lens : injection; }
+  const RouteTraining& of(Route route) const {
+    return route == Route::implant ? implant : route == Route::lens ? lens : injection;
+  }
   std::array<double, 2> implant_timescale_s = {1e6, 1e8};
   std::array<double, 2> implant_angle_deg = {-60, 60};
   std::array<double, 2> lens_timescale_s = {3.6e3, 3.6e5};
   int n_timescales = 5, n_angles = 7;
   int n_lens_timescales = 9;          ///< the lens set is one-dimensional: denser
-  double implant_grid_step_deg = 1.0;  ///< angle step of the interpolated implant source
-  double calibration_target = 0.0;     ///< > 0: leave-one-out calibration, min effectivity on left-out runs
+  double implant_grid_step_deg = 3.0;  ///< angle step of the interpolated implant source
   /// injection: early transients of this many boluses at random points of the training box
   /// (rom/bolus_transients.hpp), POD-compressed to at most transient_modes prescribed vectors
-  int transient_boluses = 0;
+  int transient_boluses = 200;
   int transient_modes = 400;
   std::filesystem::path work_dir;   ///< run folders
 };

@@ -128,8 +128,10 @@ endforeach()
 # Reduced models on tiny: train (restartable run folders), query, --info, verify, explore,
 # and bad input (ROM of another mesh, corrupt file, timescale outside the hard range, bad grid).
 set(ROM ${SMOKE}/rom/rom.h5)
-set(ROM_TRAIN --preset tiny --quiet --set transport.n_times=41 --routes implant,lens --max-runs 4
-              --n-timescales 3 --n-angles 4 --implant-grid-step-deg 5 --implant-location-deg -30:30)
+# (a small uncalibrated model: check_rom.py's bounds are for it; the defaults are for coarse)
+set(ROM_TRAIN --preset tiny --quiet --set transport.n_times=41 --routes implant,lens --max-runs 4 --tol 0.02
+              --pod-tol 1e-6 --calibrate 0 --n-timescales 3 --n-angles 4 --implant-grid-step-deg 5
+              --implant-location-deg -30:30)
 foreach(cmd train query verify explore)
   add_test(NAME app.${cmd}.help COMMAND ${AQ} ${cmd} --help)
 endforeach()
@@ -179,3 +181,9 @@ add_test(NAME app.bad.rom_fields_outputs_only COMMAND ${EXPECT} 2 "--outputs-onl
 foreach(t rom_other_mesh rom_hard_range rom_route_missing explore_grid rom_angle_outside rom_fields_outputs_only)
   set_tests_properties(app.bad.${t} PROPERTIES DEPENDS app.train.tiny ENVIRONMENT ${TRANSPORT_ENV})
 endforeach()
+
+# The installed package: cmake --install into a temporary prefix, examples/cpp built
+# against it with find_package(aqueous), its query equal to the CLI's.
+add_test(NAME app.install.example
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${ROM} ${SMOKE}/install)
+set_tests_properties(app.install.example PROPERTIES DEPENDS app.train.tiny)

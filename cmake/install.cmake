@@ -1,0 +1,30 @@
+# Installation: cmake --install build --prefix P gives
+#   P/bin/aqueous
+#   P/include/aqueous/<layer>/*.hpp           (fullorder layers and rom/, as included in the source)
+#   P/lib/libaqueous_{fullorder,rom}.a
+#   P/lib/cmake/aqueous/aqueousConfig.cmake   (find_package(aqueous): aqueous::fullorder, aqueous::rom)
+#   P/share/aqueous/data/                     (scenarios, literature data: scenario::data_dir())
+include(CMakePackageConfigHelpers)
+set(AQUEOUS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/aqueous)
+set(AQUEOUS_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/aqueous/data)
+
+install(TARGETS aqueous_fullorder aqueous_rom EXPORT aqueousTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS aqueous RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(layer common mesh fem la time io physics scenario eye)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/fullorder/${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/aqueous/${layer}
+          FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/rom/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/aqueous/rom
+        FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${AQUEOUS_INSTALL_DATADIR})
+
+install(EXPORT aqueousTargets NAMESPACE aqueous:: DESTINATION ${AQUEOUS_INSTALL_CMAKEDIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/aqueousConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/aqueousConfig.cmake INSTALL_DESTINATION ${AQUEOUS_INSTALL_CMAKEDIR}
+  PATH_VARS AQUEOUS_INSTALL_DATADIR CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/aqueousConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/aqueousConfig.cmake ${PROJECT_BINARY_DIR}/aqueousConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/aqueousDependencies.cmake
+        DESTINATION ${AQUEOUS_INSTALL_CMAKEDIR})
