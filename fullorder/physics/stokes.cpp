@@ -80,6 +80,86 @@ std::string kind_name(FlowSolverKind kind, bool grad_div, PressurePreconditioner
          (preconditioner == PressurePreconditioner::mass ? "pressure mass)" : "pressure mass + Darcy Laplacian)");
 }
 
+/// The inputs of eqs. (1)-(2) a solve needs: Taylor-Hood spaces on one mesh, positive
+/// material parameters, boundary tags with faces, inflow/outlet on the outer boundary.
+/// @throws InputError naming the parameter or tag
+void check_flow_inputs(const fem::FESpace& V, const fem::FESpace& P, const FlowParams& params,
+                       const FlowBoundaries& boundaries, const FaceAdjacency& adjacency) {
+  const auto& mesh = V.mesh();
+  if (V.degree() != 2 || P.degree() != 1)
+    throw InputError("Stokes: Taylor-Hood needs a P2 velocity and a P1 pressure space (got P" +
+                     std::to_string(V.degree()) + "-P" + std::to_string(P.degree()) + ")");
+  if (&P.mesh() != &mesh) throw InputError("Stokes: velocity and pressure spaces are on different meshes");
+  if (!(params.viscosity_Pa_s > 0.0))
+    throw InputError("flow: viscosity must be positive (got " + std::to_string(params.viscosity_Pa_s) + " Pa s)");
+  if (!(params.density_kg_m3 > 0.0))
+    throw InputError("flow: density must be positive (got " + std::to_string(params.density_kg_m3) + " kg/m^3)");
+  if (!(params.grad_div_Pa_s >= 0.0))
+    throw InputError("flow: grad-div parameter must be >= 0 (got " + std::to_string(params.grad_div_Pa_s) + ")");
+  if (!(params.grad_div_porous >= 0.0))
+    throw InputError("flow: porous grad-div factor must be >= 0 (got " + std::to_string(params.grad_div_porous) + ")");
+  for (const auto& [tag, g] : params.grad_div_region_Pa_s)
+    if (!(g >= 0.0))
+      throw InputError("flow: grad-div parameter of region " + std::to_string(tag) + " must be >= 0 (got " +
+                       std::to_string(g) + ")");
+  for (const auto& [tag, K] : params.permeability_m2) {
+    if (!(K > 0.0))
+      throw InputError("flow: permeability of region " + std::to_string(tag) + " must be positive (got " +
+                       std::to_string(K) + " m^2)");
+    const bool known = mesh.regions.empty() || std::any_of(mesh.regions.begin(), mesh.regions.end(),
+                                                            [&](const mesh::PhysicalGroup& g) { return g.tag == tag; });
+    if (!known) throw InputError("flow: permeability given for region tag " + std::to_string(tag) + ", not in the mesh");
+  }
+  std::map<int, int> faces_per_tag;
+  for (int f = 0; f < mesh.n_faces(); ++f) ++faces_per_tag[mesh.face_tag[f]];
+  for (const auto* list : {&boundaries.no_slip, &boundaries.prescribed, &boundaries.inflow, &boundaries.outlet})
+    for (int tag : *list)
+      if (faces_per_tag[tag] == 0) throw InputError("flow: boundary tag " + std::to_string(tag) + " has no faces");
+  for (int f = 0; f < mesh.n_faces(); ++f)
+    if ((has_tag(boundaries.inflow, mesh.face_tag[f]) || has_tag(boundaries.outlet, mesh.face_tag[f])) &&
+        !adjacency.is_boundary(f))
+      throw InputError("flow: inflow/outlet tag " + std::to_string(mesh.face_tag[f]) +
+                       " contains internal faces; it must lie on the outer boundary");
+  if (boundaries.no_slip.empty() && boundaries.prescribed.empty() && boundaries.inflow.empty())
+    throw InputError("flow: no Dirichlet velocity boundary (no-slip, prescribed or inflow)");
+}
+
+/// Per-cell coefficients of the assembly: sigma = mu / K (2) in the porous regions, and
+/// the grad-div weight gamma (3) = gamma_0 + gamma_region + c_porous sigma h^2 (h the
+/// longest edge), with the regions where gamma > 0 (the only ones (3) is assembled over).
+struct CellCoefficients {
+  std::vector<double> sigma, gamma;
+  std::vector<int> grad_div_regions;
+};
+CellCoefficients cell_coefficients(const mesh::Mesh& mesh, const FlowParams& params) {
+  const double mu = params.viscosity_Pa_s;
+  CellCoefficients cc;
+  std::vector<double>& sigma = cc.sigma;
+  std::vector<double>& gamma = cc.gamma;
+  sigma.assign(mesh.n_cells(), 0.0);
+  gamma.assign(mesh.n_cells(), params.grad_div_Pa_s);
+  for (int c = 0; c < mesh.n_cells(); ++c) {
+    if (const auto g = params.grad_div_region_Pa_s.find(mesh.cell_region[c]); g != params.grad_div_region_Pa_s.end())
+      gamma[c] += g->second;
+    const auto it = params.permeability_m2.find(mesh.cell_region[c]);
+    if (it == params.permeability_m2.end()) continue;
+    sigma[c] = mu / it->second;
+    double h2 = 0.0;  // longest edge squared
+    for (const auto& e : fem::kTetEdges)
+      h2 = std::max(h2, (mesh.vertices[mesh.cells[c][e[0]]] - mesh.vertices[mesh.cells[c][e[1]]]).squaredNorm());
+    gamma[c] += params.grad_div_porous * sigma[c] * h2;
+  }
+  // (3) is assembled only over the regions where gamma > 0: explicit zeros elsewhere would
+  // couple the components in the sparsity pattern of A, and CHOLMOD orders and factorises
+  // the pattern (coarse preset, gamma > 0 in the TM only: 6.7M -> 3.0M entries of A,
+  // factor 4.1e7 -> 2.0e7 entries, 4.3e10 -> 1.1e10 flops).
+  for (int c = 0; c < mesh.n_cells(); ++c)
+    if (gamma[c] > 0.0) cc.grad_div_regions.push_back(mesh.cell_region[c]);
+  std::sort(cc.grad_div_regions.begin(), cc.grad_div_regions.end());
+  cc.grad_div_regions.erase(std::unique(cc.grad_div_regions.begin(), cc.grad_div_regions.end()), cc.grad_div_regions.end());
+  return cc;
+}
+
 }  // namespace
 
 struct StokesProblem::Solvers {
@@ -109,43 +189,7 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
       solvers_(std::make_unique<Solvers>()) {
   const auto t0 = Clock::now();
   const auto& mesh = velocity_space.mesh();
-  // ---- input checks ------------------------------------------------------
-  if (velocity_space.degree() != 2 || pressure_space.degree() != 1)
-    throw InputError("Stokes: Taylor-Hood needs a P2 velocity and a P1 pressure space (got P" +
-                     std::to_string(velocity_space.degree()) + "-P" + std::to_string(pressure_space.degree()) + ")");
-  if (&pressure_space.mesh() != &mesh) throw InputError("Stokes: velocity and pressure spaces are on different meshes");
-  if (!(params_.viscosity_Pa_s > 0.0))
-    throw InputError("flow: viscosity must be positive (got " + std::to_string(params_.viscosity_Pa_s) + " Pa s)");
-  if (!(params_.density_kg_m3 > 0.0))
-    throw InputError("flow: density must be positive (got " + std::to_string(params_.density_kg_m3) + " kg/m^3)");
-  if (!(params_.grad_div_Pa_s >= 0.0))
-    throw InputError("flow: grad-div parameter must be >= 0 (got " + std::to_string(params_.grad_div_Pa_s) + ")");
-  if (!(params_.grad_div_porous >= 0.0))
-    throw InputError("flow: porous grad-div factor must be >= 0 (got " + std::to_string(params_.grad_div_porous) + ")");
-  for (const auto& [tag, g] : params_.grad_div_region_Pa_s)
-    if (!(g >= 0.0))
-      throw InputError("flow: grad-div parameter of region " + std::to_string(tag) + " must be >= 0 (got " +
-                       std::to_string(g) + ")");
-  for (const auto& [tag, K] : params_.permeability_m2) {
-    if (!(K > 0.0))
-      throw InputError("flow: permeability of region " + std::to_string(tag) + " must be positive (got " +
-                       std::to_string(K) + " m^2)");
-    const bool known = mesh.regions.empty() || std::any_of(mesh.regions.begin(), mesh.regions.end(),
-                                                            [&](const mesh::PhysicalGroup& g) { return g.tag == tag; });
-    if (!known) throw InputError("flow: permeability given for region tag " + std::to_string(tag) + ", not in the mesh");
-  }
-  std::map<int, int> faces_per_tag;
-  for (int f = 0; f < mesh.n_faces(); ++f) ++faces_per_tag[mesh.face_tag[f]];
-  for (const auto* list : {&boundaries_.no_slip, &boundaries_.prescribed, &boundaries_.inflow, &boundaries_.outlet})
-    for (int tag : *list)
-      if (faces_per_tag[tag] == 0) throw InputError("flow: boundary tag " + std::to_string(tag) + " has no faces");
-  for (int f = 0; f < mesh.n_faces(); ++f)
-    if ((has_tag(boundaries_.inflow, mesh.face_tag[f]) || has_tag(boundaries_.outlet, mesh.face_tag[f])) &&
-        !adjacency_.is_boundary(f))
-      throw InputError("flow: inflow/outlet tag " + std::to_string(mesh.face_tag[f]) +
-                       " contains internal faces; it must lie on the outer boundary");
-  if (boundaries_.no_slip.empty() && boundaries_.prescribed.empty() && boundaries_.inflow.empty())
-    throw InputError("flow: no Dirichlet velocity boundary (no-slip, prescribed or inflow)");
+  check_flow_inputs(velocity_space, pressure_space, params_, boundaries_, adjacency_);
 
   // ---- Dirichlet dofs (priority no-slip > prescribed > inflow) ----------------
   const int n2 = velocity_space.n_dofs();
@@ -186,30 +230,12 @@ StokesProblem::StokesProblem(const fem::FESpace& velocity_space, const fem::FESp
 
   // ---- assembly ------------------------------------------------------------------
   const double mu = params_.viscosity_Pa_s;
-  std::vector<double> sigma(mesh.n_cells(), 0.0);  // mu / K per cell
-  std::vector<double> gamma(mesh.n_cells(), params_.grad_div_Pa_s);  // gamma + c_porous sigma h^2 per cell
-  for (int c = 0; c < mesh.n_cells(); ++c) {
-    if (const auto g = params_.grad_div_region_Pa_s.find(mesh.cell_region[c]); g != params_.grad_div_region_Pa_s.end())
-      gamma[c] += g->second;
-    const auto it = params_.permeability_m2.find(mesh.cell_region[c]);
-    if (it == params_.permeability_m2.end()) continue;
-    sigma[c] = mu / it->second;
-    double h2 = 0.0;  // longest edge squared
-    for (const auto& e : fem::kTetEdges)
-      h2 = std::max(h2, (mesh.vertices[mesh.cells[c][e[0]]] - mesh.vertices[mesh.cells[c][e[1]]]).squaredNorm());
-    gamma[c] += params_.grad_div_porous * sigma[c] * h2;
-  }
+  const CellCoefficients coefficients = cell_coefficients(mesh, params_);
+  const std::vector<double>& sigma = coefficients.sigma;
+  const std::vector<double>& gamma = coefficients.gamma;
+  const std::vector<int>& grad_div_regions = coefficients.grad_div_regions;
   const bool grad_div = *std::max_element(gamma.begin(), gamma.end()) > 0.0;
   grad_div_ = grad_div;
-  // (3) is assembled only over the regions where gamma > 0: explicit zeros elsewhere would
-  // couple the components in the sparsity pattern of A, and CHOLMOD orders and factorises
-  // the pattern (coarse preset, gamma > 0 in the TM only: 6.7M -> 3.0M entries of A,
-  // factor 4.1e7 -> 2.0e7 entries, 4.3e10 -> 1.1e10 flops).
-  std::vector<int> grad_div_regions;
-  for (int c = 0; c < mesh.n_cells(); ++c)
-    if (gamma[c] > 0.0) grad_div_regions.push_back(mesh.cell_region[c]);
-  std::sort(grad_div_regions.begin(), grad_div_regions.end());
-  grad_div_regions.erase(std::unique(grad_div_regions.begin(), grad_div_regions.end()), grad_div_regions.end());
   const Matrix L = fem::assemble_cell_matrix(
       velocity_space, velocity_space, kMatrixQuadrature,
       [&](const fem::CellValues& v, const fem::CellValues&, Eigen::MatrixXd& local) {
