@@ -36,7 +36,7 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(in);
 }
 
-/// Issue 3 performance targets (mesh + heat + four basis solves on 2 cores).
+/// Performance targets (mesh + heat + four basis solves on 2 cores).
 struct Target {
   double wall_s, rss_mb;
 };

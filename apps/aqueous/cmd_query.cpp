@@ -4,10 +4,7 @@
 #include "aqueous/io/atomic_file.hpp"
 #include "aqueous/io/field_output.hpp"
 #include "aqueous/io/json_output.hpp"
-#include "aqueous/eye/eye_model.hpp"
 #include "aqueous/eye/transport_run.hpp"
-#include "aqueous/rom/offline/full_order_setup.hpp"
-#include "aqueous/rom/offline/verification.hpp"
 #include "aqueous/rom/online/scenario_query.hpp"
 #include "aqueous/rom/rom_file.hpp"
 

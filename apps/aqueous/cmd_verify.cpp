@@ -3,20 +3,13 @@
 #include "child_process.hpp"
 #include "aqueous/common/error.hpp"
 #include "common_options.hpp"
-#include "aqueous/fem/point_locator.hpp"
 #include "aqueous/io/atomic_file.hpp"
 #include "aqueous/io/json_output.hpp"
-#include "aqueous/eye/eye_model.hpp"
-#include "aqueous/eye/transport_run.hpp"
 #include "aqueous/rom/offline/full_order_setup.hpp"
 #include "aqueous/rom/offline/verification.hpp"
-#include "aqueous/rom/online/scenario_query.hpp"
 #include "aqueous/rom/rom_file.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <random>
 
 namespace aqueous::app {
 

@@ -33,13 +33,19 @@ double parse_implant_angle_deg(const std::string& text) {
   throw InputError("--location '" + text + "': the implant route expects an angle in degrees along the iridocorneal angle");
 }
 
-namespace {
-
-std::string format_mm(const Eigen::Vector3d& x) {
+std::string location_text_mm(const Eigen::Vector3d& x) {
   char buf[96];
   std::snprintf(buf, sizeof buf, "%.4g,%.4g,%.4g", x.x() * 1e3, x.y() * 1e3, x.z() * 1e3);
   return buf;
 }
+
+std::string location_text_deg(double angle_deg) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", angle_deg);
+  return buf;
+}
+
+namespace {
 
 double diffusivity(const scenario::Scenario& sc, double* radius_m = nullptr) {
   physics::DrugParams p;
@@ -129,7 +135,7 @@ physics::TransportProblem route_problem(const scenario::Scenario& sc, const EyeM
   problem.form = tr.advection_form == "advective" ? physics::AdvectionForm::advective : physics::AdvectionForm::conservative;
   if (p.route == "injection") {
     p.location_m = request.location.empty() ? tr.injection_location_m : scenario::parse_point_mm(request.location, "--location");
-    p.location_text = format_mm(p.location_m);
+    p.location_text = location_text_mm(p.location_m);
     const fem::PointLocator locator(mesh);
     const auto where = locator.locate(p.location_m, 1e-9);
     if (!where) throw InputError("--location " + p.location_text + " mm: the injection point is outside the fluid");
@@ -141,9 +147,7 @@ physics::TransportProblem route_problem(const scenario::Scenario& sc, const EyeM
   } else if (p.route == "implant") {
     p.timescale_s = request.timescale_s.value_or(tr.implant_timescale_s);
     p.location_deg = request.location.empty() ? sc.geometry.implant_angle_deg : parse_implant_angle_deg(request.location);
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.6g", p.location_deg);
-    p.location_text = buf;
+    p.location_text = location_text_deg(p.location_deg);
     if (request.conforming_implant) {  // eq. (5)
       problem.releases.push_back(
           physics::region_release(op, {mesh.region_tag("implant")}, p.dose_mol, p.timescale_s));

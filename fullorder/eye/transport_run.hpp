@@ -93,6 +93,11 @@ double time_mean_after_first(std::span<const double> t, std::span<const double> 
 /// Output times t_k = t_char * t_star_end * k / (n_times - 1) of a run.
 std::vector<double> transport_output_times(const scenario::Scenario& sc, double t_char_s);
 
+/// The location of a run as its summaries and file names show it: a point "X,Y,Z" in
+/// mm (%.4g each), an implant angle in degrees (%.6g).
+std::string location_text_mm(const Eigen::Vector3d& x_m);
+std::string location_text_deg(double angle_deg);
+
 /// The implant angle of a --location value [deg].
 /// @throws InputError naming --location if it is not a finite number
 double parse_implant_angle_deg(const std::string& text);

@@ -4,7 +4,6 @@
 #include "aqueous/common/error.hpp"
 
 #include <cmath>
-#include <cstdio>
 
 namespace aqueous::rom {
 
@@ -18,9 +17,7 @@ ResolvedQuery resolve_query(const scenario::Scenario& sc, const RouteModel& mode
   const auto& tr = sc.transport;
   if (rq.route == Route::injection) {
     q.location_m = request.location.empty() ? tr.injection_location_m : scenario::parse_point_mm(request.location, "--location");
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%.4g,%.4g,%.4g", q.location_m.x() * 1e3, q.location_m.y() * 1e3, q.location_m.z() * 1e3);
-    rq.location_text = buf;
+    rq.location_text = eye::location_text_mm(q.location_m);
     double ac_volume = 0.0;
     for (const auto& o : model.outputs)
       if (o.name == "ac") ac_volume = o.volume_m3;
@@ -31,9 +28,7 @@ ResolvedQuery resolve_query(const scenario::Scenario& sc, const RouteModel& mode
     rq.t_char_s = q.timescale_s;
     if (rq.route == Route::implant) {
       q.location_deg = request.location.empty() ? sc.geometry.implant_angle_deg : eye::parse_implant_angle_deg(request.location);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.6g", q.location_deg);
-      rq.location_text = buf;
+      rq.location_text = eye::location_text_deg(q.location_deg);
     }
   }
   q.times_s = eye::transport_output_times(sc, rq.t_char_s);

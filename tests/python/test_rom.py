@@ -139,12 +139,10 @@ def test_info_and_routes(rom):
     assert "implant" in text and "lens" in text
 
 
-def test_query_equals_cli(rom, rom_path, tiny, run_cli, work):
-    out = work / "q"
-    run_cli("query", "--rom", rom_path, "--preset", "tiny", "--set", f"transport.n_times={N_TIMES}",
-            "--route", "implant", "--timescale-s", "5e6", "--location", "12.5", "--out", out)
-    r = rom.query(route="implant", timescale_s=5e6, location=12.5, scenario=tiny)
-    assert r.t_s.shape == (N_TIMES,) and r.quadrants.shape == (N_TIMES, 4)
+def same_as_cli_query(r, out):
+    """A Python query result against `aqueous query --out out`: every metrics.csv column as
+    the CLI prints it, the summary to 1e-12 but the solve time (positive in both).
+    Returns the CLI's summary without solve_ms."""
     cli = read_csv(out / "metrics.csv")
     cols = columns_of(r)
     for name in CSV_COLUMNS:
@@ -153,6 +151,16 @@ def test_query_equals_cli(rom, rom_path, tiny, run_cli, work):
     mine = dict(r.summary)
     assert mine.pop("solve_ms") > 0 and summary.pop("solve_ms") > 0
     same_json(mine, summary)
+    return summary
+
+
+def test_query_equals_cli(rom, rom_path, tiny, run_cli, work):
+    out = work / "q"
+    run_cli("query", "--rom", rom_path, "--preset", "tiny", "--set", f"transport.n_times={N_TIMES}",
+            "--route", "implant", "--timescale-s", "5e6", "--location", "12.5", "--out", out)
+    r = rom.query(route="implant", timescale_s=5e6, location=12.5, scenario=tiny)
+    assert r.t_s.shape == (N_TIMES,) and r.quadrants.shape == (N_TIMES, 4)
+    summary = same_as_cli_query(r, out)
     assert r.rank == summary["rank"] and r.solve_ms > 0
     assert np.isfinite(r.relative_field_error_estimate)
     assert np.all(np.isfinite(r.field_error_estimate))
@@ -167,14 +175,7 @@ def test_injection_query_equals_cli(injection_rom_path, tiny, run_cli, work):
     run_cli("query", "--rom", injection_rom_path, "--preset", "tiny", "--set", f"transport.n_times={N_TIMES}",
             "--route", "injection", "--location", "0.5,-0.3,1.1", "--out", out)
     r = rom.query("injection", location=point, scenario=tiny)
-    cli = read_csv(out / "metrics.csv")
-    cols = columns_of(r)
-    for name in CSV_COLUMNS:
-        same_as_csv(cols[name], cli[name], name)
-    summary = json.loads((out / "query.json").read_text())
-    mine = dict(r.summary)
-    mine.pop("solve_ms"), summary.pop("solve_ms")
-    same_json(mine, summary)
+    same_as_cli_query(r, out)
     # outputs only: the same outputs from the adjoint, no field estimate
     o = rom.query("injection", location=np.array(point), scenario=tiny, outputs_only=True)
     np.testing.assert_allclose(o.mean_ac_ng_ml, r.mean_ac_ng_ml, rtol=1e-12, atol=1e-300)
