@@ -374,6 +374,13 @@ nlohmann::json run_reproduce(const ReproduceOptions& o, const Log& log) {
     if (rec.contains("error")) status[name]["error"] = rec["error"];
     if (rec.contains("reason")) status[name]["reason"] = rec["reason"];
   }
+  for (const auto& [scenario_name, rec] : also.items())
+    for (const auto& [name, r] : rec.items()) {
+      nlohmann::json& st = status["also/" + scenario_name + "/" + name];
+      st = {{"status", r.value("status", "")}};
+      for (const char* k : {"wall_s", "error", "reason"})
+        if (r.contains(k)) st[k] = r[k];
+    }
   j["steps"] = status;
   j["comparisons"] = paper_comparisons(records, also);
   if (!also.empty()) j["flow_speed_dependence"] = flow_speed_dependence(records, also);

@@ -18,7 +18,7 @@ visited too; their PNGs also go to OUT_DIR/figures/, named by route):
                               compare_routes.json) and particle_trajectories_<route>.png (Fig. 7)
   explore.csv + explore.json  explore_<route>.png   heat maps of a reduced-model grid (aqueous explore)
   *.singular_values.csv       pod_singular_values.png  POD singular-value decay per route (aqueous train)
-  particle_summary.json       particle_trajectories_<route>.png  Fig. 7: paths to early/intermediate/late t*, by speed
+  particle_summary.json       particle_trajectories_<route>.png  Fig. 7: paths to early/intermediate/late age, by speed
    (+ particles.h5)           particle_cv_<route>.png; particle_cv.png for a folder of particle runs (Fig. 8):
                               particle CV vs t* (+- batching error; dotted: the release-convolution
                               estimate of the release routes) per route, with the dissolved CV of a
@@ -598,8 +598,8 @@ def pod_figure(out_dir, fig_dir):
 
 
 def particle_trajectories_figure(run_dir, fig_dir):
-    """Figure 7: the stored paths up to an early, an intermediate and the last output, coloured by speed,
-    seen from the front (x-y, along the optical axis) and from the side (x-z)."""
+    """Figure 7: the stored paths up to an early, an intermediate and the last age since release (on the
+    AC residence-time scale, the same for every route), coloured by speed, seen from the front (x-y, along the optical axis) and from the side (x-z)."""
     from matplotlib.collections import LineCollection
     s = json.load(open(os.path.join(run_dir, "particle_summary.json")))
     with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as h5:
@@ -607,8 +607,8 @@ def particle_trajectories_figure(run_dir, fig_dir):
             return skip("particle trajectories", os.path.join(run_dir, "particles.h5:/trajectories"))
         xyz = h5["trajectories/positions"][...] * 1e3  # [n, K, 3] mm
         speed = h5["trajectories/speed"][...] * 1e6    # um/s
-        t_star = h5["trajectories/t_s"][...] / s["t_char_s"]
-    k_end = len(t_star) - 1
+        age_s = h5["trajectories/age_s"][...]
+    k_end = len(age_s) - 1
     panels = [max(1, k_end // 20), max(1, k_end // 4), k_end]
     finite = speed[np.isfinite(speed) & (speed > 0)]
     norm = matplotlib.colors.LogNorm(vmin=max(finite.min(), 1e-3), vmax=finite.max()) if finite.size else None
@@ -634,7 +634,7 @@ def particle_trajectories_figure(run_dir, fig_dir):
             ax.set_xlabel(la)
             ax.set_ylabel(lb)
             if row == 0:
-                ax.set_title(f"t* <= {t_star[k]:.2f} ({duration(t_star[k] * s['t_char_s'])})", fontsize=9)
+                ax.set_title(f"age since release <= {duration(age_s[k])}", fontsize=9)
     if lc is not None:
         fig.colorbar(lc, ax=axes, shrink=0.8, label="particle speed [um/s]")
     fig.suptitle(f"Figure 7: nanocarrier paths, {s['route']} ({xyz.shape[0]} of {s['n_particles']} particles, "

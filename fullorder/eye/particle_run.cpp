@@ -259,17 +259,22 @@ ParticleRun run_particles(const scenario::Scenario& sc, const EyeModel& eye, con
     h5->write("/release/x", rx, n, 3);
     h5->write("/release/t_s", std::span<const double>(rt));
   }
-  // Paths of the first n_traj particles for Figure 7, sampled kTrajectorySubsteps times per output
-  // interval (the output interval alone is too coarse: ~3 mm at the AC's peak speed).
+  // Paths of the first n_traj particles for Figure 7, by age since release on the injection's
+  // time grid (the residence-time scale ac_volume / inflow), 10 samples per interval: a
+  // released nanocarrier lives minutes to hours in the AC, while the release routes' output
+  // interval is days, so sampling in absolute time would see each path once or not at all.
+  // The paths are copies tracked apart, so the population counts are not touched.
   constexpr int kTrajectorySubsteps = 10;
   const int n_traj = static_cast<int>(std::min<long>(pp.n_trajectories, n));
-  const std::size_t n_samples = (times.size() - 1) * kTrajectorySubsteps + 1;
+  const std::vector<double> age_grid = transport_output_times(sc, ac_volume / sc.fluid.inflow_m3_s);
+  const std::size_t n_samples = (age_grid.size() - 1) * kTrajectorySubsteps + 1;
   std::vector<double> traj(static_cast<std::size_t>(n_traj) * n_samples * 3, std::nan(""));
   std::vector<double> traj_speed(static_cast<std::size_t>(n_traj) * n_samples, std::nan(""));
-  std::vector<double> traj_t(n_samples);
+  std::vector<double> traj_age(n_samples);
   for (std::size_t m = 0; m < n_samples; ++m) {
     const std::size_t k = m / kTrajectorySubsteps, s = m % kTrajectorySubsteps;
-    traj_t[m] = s == 0 ? times[k] : times[k] + (times[k + 1] - times[k]) * s / kTrajectorySubsteps;
+    traj_age[m] = s == 0 ? age_grid[k] - age_grid[0]
+                         : age_grid[k] - age_grid[0] + (age_grid[k + 1] - age_grid[k]) * s / kTrajectorySubsteps;
   }
   auto step_to = [&](long i, double t, particles::TrackerStats& st) {
     Particle& p = ps[i];
@@ -279,12 +284,23 @@ ParticleRun run_particles(const scenario::Scenario& sc, const EyeModel& eye, con
     }
     tracker.advance(p, t, st);
   };
-  auto record = [&](long i, std::size_t m) {
-    const Particle& p = ps[i];
-    if (p.status == ParticleStatus::unreleased) return;
-    for (int d = 0; d < 3; ++d) traj[(static_cast<std::size_t>(i) * n_samples + m) * 3 + d] = p.x(d);
-    traj_speed[static_cast<std::size_t>(i) * n_samples + m] = p.v.norm();
-  };
+
+  if (request.write_outputs && n_traj > 0) {
+#pragma omp parallel for schedule(dynamic, 4) num_threads(n_threads)
+    for (long i = 0; i < n_traj; ++i) {
+      Particle p = ps[i];
+      particles::TrackerStats unused;
+      for (std::size_t m = 0; m < n_samples; ++m) {
+        const double t = release[i].t_s + traj_age[m];
+        if (t > t_end) break;
+        if (m == 0) tracker.release(p, release[i].x, release[i].t_s, release[i].cell);
+        else tracker.advance(p, t, unused);
+        for (int d = 0; d < 3; ++d) traj[(static_cast<std::size_t>(i) * n_samples + m) * 3 + d] = p.x(d);
+        traj_speed[static_cast<std::size_t>(i) * n_samples + m] = p.v.norm();
+        if (p.status == ParticleStatus::cleared || p.status == ParticleStatus::disappeared) break;
+      }
+    }
+  }
 
   ParticleRun run;
   std::vector<ThreadStats> thread_stats(n_threads);
@@ -302,16 +318,7 @@ ParticleRun run_particles(const scenario::Scenario& sc, const EyeModel& eye, con
     for (long j = 0; j < n; ++j) {
       const long i = order[j];
       particles::TrackerStats& st = thread_stats[omp_get_thread_num()].stats;
-      if (i < n_traj && k > 0) {
-        for (int sub = 1; sub <= kTrajectorySubsteps; ++sub) {
-          const std::size_t m = (k - 1) * kTrajectorySubsteps + sub;
-          step_to(i, traj_t[m], st);
-          record(i, m);
-        }
-      } else {
-        step_to(i, t, st);
-        if (i < n_traj) record(i, 0);
-      }
+      step_to(i, t, st);
     }
     const particles::ParticleCounts c = particles::count_particles(ps, mesh, quadrants, pp.n_batches);
     ParticleMetricsRow row;
@@ -458,9 +465,12 @@ ParticleRun run_particles(const scenario::Scenario& sc, const EyeModel& eye, con
   if (request.write_outputs) {
     h5->write("/times", std::span<const double>(times));
     if (n_traj > 0) {
+      std::vector<double> rt_traj(n_traj);
+      for (int i = 0; i < n_traj; ++i) rt_traj[i] = release[i].t_s;
       h5->write("/trajectories/positions", traj, io::Shape{static_cast<std::size_t>(n_traj), n_samples, 3});
       h5->write("/trajectories/speed", traj_speed, static_cast<std::size_t>(n_traj), n_samples);
-      h5->write("/trajectories/t_s", std::span<const double>(traj_t));
+      h5->write("/trajectories/age_s", std::span<const double>(traj_age));
+      h5->write("/trajectories/release_t_s", std::span<const double>(rt_traj));
     }
     std::vector<double> table;
     for (std::size_t k = 0; k < run.metrics.size(); ++k) {

@@ -18,8 +18,10 @@
 //   /particles/speed/<k> [N]          |v| [m/s] (0 before release)
 //   /particles/status/<k> [N] int32   0 unreleased, 1 fluid, 2 wall, 3 cleared, 4 disappeared
 //   /release/x [N,3], /release/t_s [N]
-//   /trajectories/t_s [M], /trajectories/positions [n_traj,M,3], /trajectories/speed [n_traj,M]:
-//       paths of particles 0..n_traj-1 at 10 samples per output interval (NaN before release)
+//   /trajectories/age_s [M], /trajectories/release_t_s [n_traj], /trajectories/positions [n_traj,M,3],
+//   /trajectories/speed [n_traj,M]: paths of particles 0..n_traj-1 by age since release, on the
+//       injection's output grid (t_char = AC volume / inflow) at 10 samples per interval; NaN after
+//       clearance or past the run's end
 //   /metrics [K,14]                   the columns of particle_metrics.csv, cv_standard_error, and the
 //                                     release-convolution CV and its error (release routes; 0 for the injection)
 // particles.xdmf: a Temporal collection of Polyvertex grids (speed, status), for ParaView.

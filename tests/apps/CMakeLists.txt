@@ -316,9 +316,11 @@ add_test(NAME app.bad.saccade_axis COMMAND ${EXPECT} 2 "--axis" "${SMOKE}/saccad
 add_test(NAME app.bad.saccade_steps COMMAND ${EXPECT} 2 "--steps-per-leg" "${SMOKE}/saccade-bad4/*" --
          ${AQ} saccade --preset tiny --amplitude-deg 6 --steps-per-leg 10 --out ${SMOKE}/saccade-bad4)
 
-# reproduce: the paper end to end on tiny (every step), its report, and the restart of one step.
+# reproduce: the paper end to end on tiny (every step, with the slow-flow diagnostic), its report,
+# and the restart of one step.
 add_test(NAME app.reproduce.help COMMAND ${AQ} reproduce --help)
-set(REPRODUCE_TINY ${AQ} reproduce --config paper --preset tiny --particles 500 --verify-samples 3 --saccade-steps-per-leg 20 --quiet
+set(REPRODUCE_TINY ${AQ} reproduce --config paper --preset tiny --particles 500 --verify-samples 3 --saccade-steps-per-leg 20
+    --also paper-slow-flow --quiet
     --cache ${SMOKE}/reproduce-cache --out ${SMOKE}/reproduce-tiny)
 add_test(NAME app.reproduce.tiny COMMAND ${REPRODUCE_TINY})
 add_test(NAME app.reproduce.tiny.check

@@ -11,6 +11,7 @@ import subprocess
 import sys
 
 import h5py
+import numpy as np
 
 d = sys.argv[1]
 here = os.path.dirname(os.path.abspath(__file__))
@@ -36,7 +37,10 @@ with h5py.File(os.path.join(d, "particles.h5"), "r") as h5:
     last = h5["particles/status/%d" % (k - 1)][...]
     assert (last >= 1).sum() == data[-1][2], "released in the file and the table differ"
     assert h5["particles/positions/0"].shape == (n, 3)
-    assert h5["trajectories/positions"].shape[1:] == (len(h5["trajectories/t_s"]), 3)
+    assert h5["trajectories/positions"].shape[1:] == (len(h5["trajectories/age_s"]), 3)
+    # Figure 7 needs paths, not single points: most stored particles have a path of >= 2 samples.
+    finite = np.isfinite(h5["trajectories/positions"][...][:, :, 0]).sum(axis=1)
+    assert (finite >= 2).mean() > 0.5, "trajectories: most paths have fewer than 2 samples: %s" % finite[:20]
 out = subprocess.run([sys.executable, os.path.join(here, "..", "io", "xdmf_check.py"), os.path.join(d, "particles.xdmf")],
                      capture_output=True, text=True)
 assert out.returncode == 0, out.stdout + out.stderr

@@ -7,7 +7,8 @@ Usage: check_reproduce.py DIR -- AQUEOUS_COMMAND...   (the command that made DIR
    every PNG under DIR/figures is a valid PNG (signature and IHDR with a positive size);
    report.html is self-contained (no external src/href);
    reproduce.json holds every comparison id below, each with paper, ours, check, why,
-   and every step is done.
+   and every step is done; with --also, the diagnostic scenario's steps are done, its AC mean
+   speed is well below ours and near the paper's, and the rankings have a verdict in both flows.
 2. Deleting DIR/routes and rerunning redoes the routes step only: routes/step.json is
    written again and the other steps' step.json are untouched.
 """
@@ -86,7 +87,27 @@ def check_outputs(d):
             fail(f"comparison '{i}' has no verdict although its step ran")
     if ids["table1.pupil_radius_mm"]["check"] is not True:
         fail("Table 1 pupil radius differs from the paper's")
-    print(f"check_reproduce: {len(ids)} comparisons, {n_png} PNGs, {len(j['steps'])} steps done")
+    also = ""
+    for name in j.get("also", []):
+        # The diagnostic scenario ran its flow, routes and particles, and the report compares each
+        # conclusion in both flows: the slow flow is slower by the factor its rule aims at
+        # (the paper's 36 um/s), and every verdict is stated for both.
+        for step in ("flow", "routes", "particles"):
+            if f"also/{name}/{step}" not in j["steps"]:
+                fail(f"steps lack also/{name}/{step}")
+        dep = j["flow_speed_dependence"][name]
+        fast = dep["paper_parameters"]["ac_mean_velocity_um_s"]
+        slow = dep[name]["ac_mean_velocity_um_s"]
+        if not (isinstance(fast, float) and isinstance(slow, float) and slow < fast / 3 and 18 < slow < 54):
+            fail(f"{name}: AC mean {slow} um/s against {fast} um/s; expected well below and near the paper's 36")
+        for k in ("cv_lens_lt_injection_lt_implant", "particle_cv_lens_lt_injection_lt_implant"):
+            c = dep["conclusions"].get(k)
+            if c is None or not isinstance(c["paper_parameters"], bool) or not isinstance(c[name], bool):
+                fail(f"{name}: conclusion '{k}' lacks a verdict in one of the flows: {c}")
+        if f"## " not in report or name not in report:
+            fail(f"report.md does not mention the diagnostic scenario {name}")
+        also += f", {name}: AC mean {fast:.1f} -> {slow:.1f} um/s"
+    print(f"check_reproduce: {len(ids)} comparisons, {n_png} PNGs, {len(j['steps'])} steps done{also}")
 
 
 def main(argv):

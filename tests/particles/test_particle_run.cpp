@@ -56,7 +56,9 @@ TEST(ParticleRun, CountsAreConservedWithEachWallBehaviour) {
     EXPECT_EQ(r.stats.stuck, 0);
     const auto& last = r.metrics.back();
     EXPECT_GT(last.released, 0);
-    if (std::strcmp(walls, "bounce") == 0) EXPECT_EQ(last.on_walls, 0);  // only the outlet removes particles
+    if (std::strcmp(walls, "bounce") == 0) {
+      EXPECT_EQ(last.on_walls, 0);  // only the outlet removes particles
+    }
   }
   const eye::ParticleRun inj = run("injection", "freeze", 2);
   expect_conserved(inj, 300);
