@@ -292,8 +292,12 @@ nlohmann::json run_reproduce(const ReproduceOptions& o, const Log& log) {
   std::vector<std::string> supine_overrides = o.overrides;
   supine_overrides.push_back("fluid.posture=\"supine\"");
   const scenario::Scenario supine = load(o.config, supine_overrides, o.preset);
-  // The rotating-frame solve costs minutes per time step beyond tiny (docs/model.md A28).
-  const std::string saccade_preset = !o.saccade_preset.empty() ? o.saccade_preset : "tiny";
+  // Saccades on the study's mesh up to coarse: one direct factorisation per time step takes
+  // ~5 min and 3.4 GB for both saccades on coarse, and grows faster than the mesh
+  // (docs/model.md A41).
+  const std::string saccade_preset = !o.saccade_preset.empty() ? o.saccade_preset
+                                     : sc.mesh_preset == "tiny"  ? "tiny"
+                                                                 : "coarse";
 
   StepRunner steps(log);
   nlohmann::json j;

@@ -42,7 +42,7 @@ struct ReproduceOptions {
   std::vector<std::string> also;             ///< diagnostic scenarios run beside (shipped names or paths)
   std::vector<std::string> mesh_study_presets;  ///< empty: the ladder coarse, normal, fine up to max(preset, normal); tiny alone
   std::optional<long> particles;             ///< per route (empty: the scenario's particles.n_particles)
-  std::string saccade_preset;                ///< mesh of the saccade runs (empty: "tiny" unless preset is tiny)
+  std::string saccade_preset;                ///< mesh of the saccade runs (empty: the preset, at most coarse)
   int saccade_steps_per_leg = 0;             ///< > 0 overrides saccade.steps_per_leg (>= 20)
   std::vector<std::string> rom_routes = {"implant", "lens"};  ///< routes of the reduced models
   int verify_samples = 20;                   ///< unseen points per route

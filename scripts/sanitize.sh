@@ -10,7 +10,10 @@ build="${1:-$here/build-asan}"
 jobs="$(nproc)"
 cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DAQUEOUS_SANITIZE=address,undefined -DAQUEOUS_BUILD_PYTHON=OFF > "$build.configure.log"
-cmake --build "$build" -j"$jobs"
+# Only the unit-test programs (and the libraries they link): the executable, the Python
+# module and the benchmarks are not run here.
+targets=$(cmake --build "$build" --target help | sed -n 's/^\.\.\. \(tests_[a-z_]*\).*/\1/p')
+cmake --build "$build" -j"$jobs" --target $targets
 # Leaks: the third-party libraries (Gmsh/OpenCASCADE, OpenBLAS, HDF5 free lists) keep
 # process-lifetime allocations; scripts/lsan.supp names them, ours are reported.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:check_initialization_order=1"

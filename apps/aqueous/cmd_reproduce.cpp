@@ -30,7 +30,7 @@ Command add_reproduce_command(CLI::App& root) {
   cmd->add_option("--particles", *particles, "nanocarriers per route (default: the scenario's particles.n_particles)");
   cmd->add_option("--mesh-study-presets", *presets,
                   "presets of the mesh study (default: coarse,normal[,fine] up to the preset; tiny alone)");
-  cmd->add_option("--saccade-preset", o->saccade_preset, "mesh of the saccade runs (default: tiny)");
+  cmd->add_option("--saccade-preset", o->saccade_preset, "mesh of the saccade runs (default: the preset, at most coarse)");
   cmd->add_option("--saccade-steps-per-leg", o->saccade_steps_per_leg,
                   "time steps per saccade leg (default: the scenario's saccade.steps_per_leg; at least 20)");
   cmd->add_option("--rom-routes", *rom_routes, "routes of the reduced models (the injection trains ~30 min on coarse)")
