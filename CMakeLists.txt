@@ -33,7 +33,11 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # of its own (scripts/sanitize.sh); a finding stops the program (no recovery).
 set(AQUEOUS_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list for every target (empty: none)")
 if(AQUEOUS_SANITIZE)
-  add_compile_options(-fsanitize=${AQUEOUS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # Hidden symbols: under ASan, Eigen allocates through its own aligned malloc (it does not trust
+  # ASan's alignment), and an exported Eigen instantiation of ours would replace the one Gmsh
+  # calls inside libgmsh, which then frees our allocation with plain free().
+  add_compile_options(-fsanitize=${AQUEOUS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -fvisibility=hidden -fvisibility-inlines-hidden)
   add_link_options(-fsanitize=${AQUEOUS_SANITIZE})
 endif()
 

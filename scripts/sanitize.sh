@@ -19,4 +19,11 @@ cmake --build "$build" -j"$jobs" --target $targets
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1:check_initialization_order=1"
 export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-ctest --test-dir "$build" -j"$jobs" --output-on-failure -R '^[A-Z]' -E '^(app\.|python)'
+# The tests that start PETSc (Open MPI underneath) without leak checking: Open MPI's plugins
+# keep allocations to the end and are unloaded before LeakSanitizer reports, so their stacks
+# cannot be told from ours by a suppression. Memory errors are still checked there.
+petsc='KrylovSolver|IterativeVelocityBlock|NaturalConvectionInTallSlot'
+rc=0
+ctest --test-dir "$build" -j"$jobs" --output-on-failure -R '^[A-Z]' -E "^(app\.|python)|$petsc" || rc=1
+ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" ctest --test-dir "$build" -j"$jobs" --output-on-failure -R "$petsc" || rc=1
+exit $rc

@@ -207,26 +207,44 @@ bool is_bookkeeping_attribute(std::string_view name) {
   return name == kChecksumAttribute || name == kChecksumMarker || name == kAttributeChecksumName;
 }
 
-/// Writes a scalar variable-length UTF-8 string attribute (the object has none of that name).
+/// A fixed-length, null-terminated UTF-8 string type that holds text. Fixed-length strings live
+/// in the attribute's own object-header message, which HDF5 checksums; a variable-length one
+/// lives in the global heap, which has no checksum, and HDF5 copies a damaged heap object's
+/// length unchecked (a flipped byte there crashed the reader).
+Handle fixed_string_type(const std::string& text) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  (void)H5Tset_size(type.get(), text.size() + 1);
+  (void)H5Tset_strpad(type.get(), H5T_STR_NULLTERM);
+  (void)H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  return type;
+}
+
+/// Writes a scalar string attribute (the object has none of that name).
 void write_string_attribute(hid_t obj, const char* name, const std::string& text) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  (void)H5Tset_size(type.get(), H5T_VARIABLE);
-  (void)H5Tset_cset(type.get(), H5T_CSET_UTF8);
-  const char* ptr = text.c_str();
+  const Handle type = fixed_string_type(text);
   Handle attr(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!attr.valid() || H5Awrite(attr.get(), type.get(), &ptr) < 0)
+  if (!attr.valid() || H5Awrite(attr.get(), type.get(), text.c_str()) < 0)
     throw std::runtime_error(std::string("cannot write attribute ") + name + ": " + hdf5_detail());
 }
 
-/// A scalar variable-length string attribute of an open object; ok = false if absent or of another type.
+/// A scalar string attribute of an open object (fixed or variable length); ok = false if
+/// absent or of another type.
 std::string read_string_attribute(hid_t obj, const char* name, bool& ok) {
   ok = false;
   if (H5Aexists(obj, name) <= 0) return {};
   Handle attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   if (!attr.valid()) return {};
   Handle type(H5Aget_type(attr.get()), H5Tclose);
-  if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0) return {};
+  if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING) return {};
+  if (H5Tis_variable_str(type.get()) <= 0) {
+    const std::size_t size = H5Tget_size(type.get());
+    std::string buf(size, '\0');
+    if (size == 0 || H5Aread(attr.get(), type.get(), buf.data()) < 0) return {};
+    buf.resize(std::strlen(buf.c_str()));
+    ok = true;
+    return buf;
+  }
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
   (void)H5Tset_size(mem.get(), H5T_VARIABLE);
   (void)H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no character set
@@ -478,12 +496,9 @@ void Hdf5Writer::set_int_attribute(std::string_view object, std::string_view nam
 
 void Hdf5Writer::set_attribute(std::string_view object, std::string_view name, std::string_view value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  (void)H5Tset_size(type.get(), H5T_VARIABLE);
-  (void)H5Tset_cset(type.get(), H5T_CSET_UTF8);
   const std::string text(value);
-  const char* ptr = text.c_str();
-  impl_->write_attribute(object, name, type.get(), type.get(), space.get(), &ptr);
+  const Handle type = fixed_string_type(text);
+  impl_->write_attribute(object, name, type.get(), type.get(), space.get(), text.c_str());
 }
 
 void Hdf5Writer::set_attribute(std::string_view object, std::string_view name, std::span<const double> values) {

@@ -109,7 +109,7 @@ PodResult pod(const Eigen::MatrixXd& snapshots, const Eigen::SparseMatrix<double
     ++rank;
   }
   Eigen::MatrixXd modes(n, result.n_prescribed + rank);
-  modes.leftCols(result.n_prescribed) = P.leftCols(result.n_prescribed);
+  if (result.n_prescribed > 0) modes.leftCols(result.n_prescribed) = P.leftCols(result.n_prescribed);
   for (int k = 0; k < rank; ++k) modes.col(result.n_prescribed + k) = S * vectors.col(k) / std::sqrt(lambda(k));
   const int n_kept = m_orthonormalise(modes, M);
   result.rank = n_kept - result.n_prescribed;

@@ -31,7 +31,7 @@ for key in ["n_particles", "final", "wall_fractions", "residence_time_s", "cv_ti
 n = summary["n_particles"]
 assert summary["stuck"] == 0, summary["stuck"]
 with h5py.File(os.path.join(d, "particles.h5"), "r") as h5:
-    assert h5.attrs["format"] == "aqueous-particles"
+    assert h5.attrs["format"].decode() == "aqueous-particles"
     k = len(h5["times"])
     assert k == len(data), (k, len(data))
     last = h5["particles/status/%d" % (k - 1)][...]

@@ -55,7 +55,7 @@ with h5py.File(d + "/transport.h5", "r") as f:
     for key in ("kind", "mesh_checksum", "route", "timescale_s", "dose_mol", "diffusivity_m2_s",
                 "velocity_coefficients", "t_char_s"):
         check(f"attribute {key}", key in a, a.get(key))
-    check("kind", a["kind"] == "transport-snapshots", a["kind"])
+    check("kind", a["kind"].decode() == "transport-snapshots", a["kind"])
     n_times = len(f["times"])
     check("times = metrics rows", n_times == len(t) and np.allclose(f["times"][:], t), n_times)
     if a["snapshots"]:

@@ -221,7 +221,7 @@ with h5py.File(sys.argv[1], "r") as f:
     for cell in cells:
         for e, (a, b) in enumerate(edges):
             assert np.allclose(nodes[cell[4 + e]], 0.5 * (nodes[cell[a]] + nodes[cell[b]]), rtol=0, atol=1e-15)
-    assert f["fields/c"].attrs["unit"] == "kg/m^3"
+    assert f["fields/c"].attrs["unit"].decode() == "kg/m^3"
     assert list(f["times"][...]) == [0.5, 1.0, 2.5]
     assert f["fields/u"].shape == (27, 3)
 print("values ok")

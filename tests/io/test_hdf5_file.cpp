@@ -351,7 +351,8 @@ with h5py.File(sys.argv[1], "r") as f:
     assert x.shape == (2, 3) and x.dtype == np.float64, (x.shape, x.dtype)
     assert x[1, 2] == 5.5
     assert list(f["m/ids"][...]) == [-1, 7] and f["m/ids"].dtype == np.int32
-    assert x.attrs["unit"] == "m", repr(x.attrs["unit"])
+    # string attributes are fixed-length UTF-8 (in the checksummed object header, not the global heap)
+    assert x.attrs["unit"] == b"m" and x.attrs["unit"].decode() == "m", repr(x.attrs["unit"])
     assert list(f["m"].attrs["origin"]) == [1.0, 2.0, 3.0]
     assert f["m"].attrs["n"] == 12
 print("ok")

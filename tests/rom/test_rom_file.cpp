@@ -1,6 +1,7 @@
 // The ROM file rom.h5 (rom/storage/rom_file.hpp): a written model reads back and answers
 // queries identically; another mesh, another version, a file of another kind, a
-// truncated file and an unwritable path fail with one clear InputError naming the file.
+// truncated file, random byte flips and an unwritable path fail with one clear InputError
+// naming the file.
 #include "aqueous/common/error.hpp"
 #include "aqueous/io/hdf5_file.hpp"
 #include "aqueous/physics/transport_sources.hpp"
@@ -149,6 +150,27 @@ TEST(RomFile, RoundTripAndBadFiles) {
     expect_input_error_naming([&] { rom::read_rom_file(dir / "flipped.h5"); }, "/routes/implant/source/reduced",
                               "a flipped byte in a dataset");
     EXPECT_NO_THROW(rom::read_rom_file(dir / "flipped.h5", "", {rom::Route::lens}));  // the lens route is intact
+  }
+  // random byte flips anywhere in the file (values, HDF5 metadata, the superblock): each mutant
+  // reads back or is refused with an InputError; nothing crashes, nothing else escapes
+  {
+    std::mt19937_64 flips(5);
+    int refused = 0, read = 0;
+    for (int mutant = 0; mutant < 200; ++mutant) {
+      std::string m = bytes;
+      const int n_flips = 1 + static_cast<int>(flips() % 8);
+      for (int k = 0; k < n_flips; ++k) m[flips() % m.size()] ^= static_cast<char>(1u << (flips() % 8));
+      std::ofstream(dir / "mutant.h5", std::ios::binary | std::ios::trunc) << m;
+      try {
+        rom::read_rom_file(dir / "mutant.h5");
+        ++read;
+      } catch (const InputError&) {
+        ++refused;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "mutant " << mutant << ": not an InputError: " << e.what();
+      }
+    }
+    EXPECT_GT(refused, 100) << read << " of 200 mutants read back";
   }
   // unwritable: nothing appears
   EXPECT_THROW(rom::write_rom_file(dir / "missing_folder" / "rom.h5", model), InputError);
