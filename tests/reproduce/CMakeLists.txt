@@ -1,0 +1,2 @@
+aqueous_add_test(tests_reproduce test_study.cpp)
+target_link_libraries(tests_reproduce PRIVATE aqueous_reproduce)
