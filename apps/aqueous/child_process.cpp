@@ -1,6 +1,7 @@
 #include "child_process.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/common/progress.hpp"
 
 #include <fstream>
 
@@ -11,7 +12,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
+#include <string>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,13 +35,28 @@ ChildResult run_self_silenced(const std::vector<std::string>& args) {
     execv("/proc/self/exe", argv.data());
     _exit(127);
   }
+  // Peak memory: the child's own high-water mark (VmHWM), polled while it runs and read only
+  // once it runs the new program (its cmdline is args). wait4's ru_maxrss would also count this
+  // process's resident size at the fork, which is large after a flow build.
+  std::string expected;
+  for (const auto& a : args) expected += a + '\0';
+  const std::string cmdline_path = "/proc/" + std::to_string(pid) + "/cmdline";
+  double polled_peak_mb = 0.0;
   int status = 0;
   rusage ru{};
-  wait4(pid, &status, 0, &ru);
+  for (;;) {
+    const pid_t done = wait4(pid, &status, WNOHANG, &ru);
+    if (done == pid || done < 0) break;
+    std::ifstream cmd(cmdline_path, std::ios::binary);
+    const std::string now((std::istreambuf_iterator<char>(cmd)), std::istreambuf_iterator<char>());
+    if (now == expected) polled_peak_mb = std::max(polled_peak_mb, process_peak_rss_mb(pid));
+    usleep(20000);
+  }
   ChildResult r;
   r.wall_s = clock.seconds();
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.peak_rss_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KiB on Linux
+  // A child too short to be polled keeps the rusage value (an upper bound).
+  r.peak_rss_mb = polled_peak_mb > 0.0 ? polled_peak_mb : static_cast<double>(ru.ru_maxrss) / 1024.0;
   return r;
 }
 

@@ -39,7 +39,7 @@ Command add_explore_command(CLI::App& root) {
   return {cmd, [=]() {
             const rom::Route route = rom::route_from_string(*route_name, "--route");
             const rom::ReducedModel model = rom::read_rom_file(*rom_path, "", {route});
-            const rom::RouteModel& m = model.route(route);
+            (void)model.route(route);  // throws, naming the file, if it holds no model of the route
             const auto axes = rom::parse_grid(*grid, route, "--grid");
             if (!std::isfinite(*target) || *target < 0.0)
               throw InputError("--target-ng-ml " + std::to_string(*target) + ": expected a finite concentration >= 0");

@@ -26,7 +26,13 @@ private:
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-/// Peak resident set size of this process so far [MB] (getrusage).
+/// Peak resident set size of this process so far [MB]: VmHWM of /proc/self/status, the
+/// high-water mark of this program's own address space. getrusage's ru_maxrss (the fallback
+/// where /proc is missing) also counts the resident size of the parent at fork, so a child
+/// started by a large process would report the parent's memory.
 double peak_rss_mb();
+
+/// The same VmHWM of a running process [MB]; 0 if it cannot be read.
+double process_peak_rss_mb(int pid);
 
 }  // namespace aqueous
