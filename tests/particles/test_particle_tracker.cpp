@@ -1,4 +1,4 @@
-// Exact trajectories of the tracker: uniform and linear flows, solid-body rotation,
+// Exact trajectories of the tracker: uniform and linear flows, Poiseuille flow, solid-body rotation,
 // settling, and the exact-drag integrator against the inertialess limit.
 #include "particle_test_utils.hpp"
 
@@ -57,6 +57,32 @@ TEST(ParticleTracker, LinearStrainFlowGivesTheExponential) {
   tracker.advance(p, t, st);
   const Eigen::Vector3d exact(c + (x0.x() - c) * std::exp(a * t), c + (x0.y() - c) * std::exp(-a * t), x0.z());
   EXPECT_NEAR((p.x - exact).norm() / (exact - x0).norm(), 0.0, 1e-8);
+}
+
+TEST(ParticleTracker, PoiseuilleParticleStaysOnItsStreamline) {
+  // Pipe flow along z, u_z = U (1 - r^2 / R^2) about the axis (c, c): quadratic, so P2 holds it
+  // exactly. A particle stays at its radius and moves at u_z(r0) to the integrator's tolerance,
+  // over ~4 cells (many steps, each evaluating the quadratic in a new cell).
+  const double U = 1e-4, R = 0.5e-3, c = 0.5e-3;
+  const test::ParticleBox box({0, 0, 0}, {1e-3, 1e-3, 4e-3}, 6, [&](const Eigen::Vector3d& x) {
+    const double r2 = (x.x() - c) * (x.x() - c) + (x.y() - c) * (x.y() - c);
+    return Eigen::Vector3d(0, 0, U * (1.0 - r2 / (R * R)));
+  });
+  const auto tracker = box.tracker(tight());
+  for (const Eigen::Vector3d x0 : {Eigen::Vector3d(0.5e-3, 0.5e-3, 0.2e-3), Eigen::Vector3d(0.7e-3, 0.35e-3, 0.1e-3),
+                                   Eigen::Vector3d(0.2e-3, 0.8e-3, 0.3e-3)}) {
+    Particle p;
+    ASSERT_TRUE(tracker.release(p, x0, 0.0));
+    const double r2 = (x0.x() - c) * (x0.x() - c) + (x0.y() - c) * (x0.y() - c);
+    const double w = U * (1.0 - r2 / (R * R));
+    const double t = 0.6e-3 / w;  // 0.6 mm downstream
+    TrackerStats st;
+    tracker.advance(p, t, st);
+    ASSERT_EQ(p.status, particles::ParticleStatus::fluid);
+    EXPECT_NEAR(std::hypot(p.x.x() - x0.x(), p.x.y() - x0.y()), 0.0, 1e-15) << "radius drift";
+    EXPECT_NEAR((p.x.z() - x0.z()) / (w * t), 1.0, 1e-9) << "axial speed u_z(r0)";
+    EXPECT_GE(st.steps, 3);
+  }
 }
 
 TEST(ParticleTracker, SolidBodyRotationClosesItsOrbit) {
