@@ -210,7 +210,7 @@ bool is_bookkeeping_attribute(std::string_view name) {
 /// A fixed-length, null-terminated UTF-8 string type that holds text. Fixed-length strings live
 /// in the attribute's own object-header message, which HDF5 checksums; a variable-length one
 /// lives in the global heap, which has no checksum, and HDF5 copies a damaged heap object's
-/// length unchecked (a flipped byte there crashed the reader).
+/// length unchecked, so one flipped byte there can crash the reader.
 Handle fixed_string_type(const std::string& text) {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   (void)H5Tset_size(type.get(), text.size() + 1);
