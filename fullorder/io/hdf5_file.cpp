@@ -228,6 +228,29 @@ void write_string_attribute(hid_t obj, const char* name, const std::string& text
     throw std::runtime_error(std::string("cannot write attribute ") + name + ": " + hdf5_detail());
 }
 
+/// The value of an open scalar string attribute of file type `type`, fixed or variable length
+/// (NULLTERM / NULLPAD end at the first NUL; SPACEPAD, Fortran-style, loses its trailing blanks).
+/// false if HDF5 cannot read it.
+bool read_scalar_string(hid_t attr, hid_t type, std::string& out) {
+  if (H5Tis_variable_str(type) > 0) {
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    (void)H5Tset_size(mem.get(), H5T_VARIABLE);
+    (void)H5Tset_cset(mem.get(), H5Tget_cset(type));  // HDF5 converts no character set
+    char* buf = nullptr;
+    if (H5Aread(attr, mem.get(), &buf) < 0) return false;
+    out = buf ? buf : "";
+    if (buf) (void)H5free_memory(buf);
+    return true;
+  }
+  const std::size_t size = H5Tget_size(type);
+  std::string buf(size, '\0');
+  if (size > 0 && H5Aread(attr, type, buf.data()) < 0) return false;
+  buf.resize(std::strlen(buf.c_str()));
+  if (H5Tget_strpad(type) == H5T_STR_SPACEPAD) buf.erase(buf.find_last_not_of(' ') + 1);
+  out = std::move(buf);
+  return true;
+}
+
 /// A scalar string attribute of an open object (fixed or variable length); ok = false if
 /// absent or of another type.
 std::string read_string_attribute(hid_t obj, const char* name, bool& ok) {
@@ -237,22 +260,8 @@ std::string read_string_attribute(hid_t obj, const char* name, bool& ok) {
   if (!attr.valid()) return {};
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (!type.valid() || H5Tget_class(type.get()) != H5T_STRING) return {};
-  if (H5Tis_variable_str(type.get()) <= 0) {
-    const std::size_t size = H5Tget_size(type.get());
-    std::string buf(size, '\0');
-    if (size == 0 || H5Aread(attr.get(), type.get(), buf.data()) < 0) return {};
-    buf.resize(std::strlen(buf.c_str()));
-    ok = true;
-    return buf;
-  }
-  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  (void)H5Tset_size(mem.get(), H5T_VARIABLE);
-  (void)H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no character set
-  char* buf = nullptr;
-  if (H5Aread(attr.get(), mem.get(), &buf) < 0) return {};
-  std::string s = buf ? buf : "";
-  if (buf) (void)H5free_memory(buf);
-  ok = true;
+  std::string s;
+  ok = read_scalar_string(attr.get(), type.get(), s);
   return s;
 }
 
@@ -289,13 +298,9 @@ std::uint64_t attributes_hash(hid_t obj) {
     const std::size_t n = np > 0 ? static_cast<std::size_t>(np) : 0;
     if (cls == H5T_STRING && H5Tis_variable_str(type.get()) > 0) {
       if (n != 1) throw std::runtime_error("attribute '" + name + "' holds several strings");
-      Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-      (void)H5Tset_size(mem.get(), H5T_VARIABLE);
-      (void)H5Tset_cset(mem.get(), H5Tget_cset(type.get()));  // HDF5 converts no character set
-      char* text = nullptr;
-      if (H5Aread(attr.get(), mem.get(), &text) < 0) throw std::runtime_error(hdf5_detail());
-      append(text ? text : "", text ? std::strlen(text) + 1 : 1);
-      if (text) (void)H5free_memory(text);
+      std::string text;
+      if (!read_scalar_string(attr.get(), type.get(), text)) throw std::runtime_error(hdf5_detail());
+      append(text.c_str(), text.size() + 1);
     } else {
       Handle native(cls == H5T_STRING ? H5Tcopy(type.get()) : H5Tget_native_type(type.get(), H5T_DIR_ASCEND),
                     H5Tclose);
@@ -824,23 +829,9 @@ std::string Hdf5Reader::attribute_string(std::string_view object, std::string_vi
   Impl::OpenedAttribute a = impl_->open_attribute(object, name);
   if (a.cls != H5T_STRING) throw InputError(a.what + " is not a string");
   if (a.n != 1) throw InputError(a.what + " has " + std::to_string(a.n) + " values, expected one");
-  if (H5Tis_variable_str(a.type.get()) > 0) {
-    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    (void)H5Tset_size(mem.get(), H5T_VARIABLE);
-    (void)H5Tset_cset(mem.get(), H5Tget_cset(a.type.get()));
-    char* buf = nullptr;
-    if (H5Aread(a.attr.get(), mem.get(), &buf) < 0) impl_->fail(a.label);
-    std::string s = buf ? buf : "";
-    if (buf) (void)H5free_memory(buf);
-    return s;
-  }
-  const std::size_t size = H5Tget_size(a.type.get());
-  std::string buf(size, '\0');
-  if (size > 0 && H5Aread(a.attr.get(), a.type.get(), buf.data()) < 0) impl_->fail(a.label);
-  buf.resize(std::strlen(buf.c_str()));                      // NULLTERM / NULLPAD
-  if (H5Tget_strpad(a.type.get()) == H5T_STR_SPACEPAD)       // Fortran-style
-    buf.erase(buf.find_last_not_of(' ') + 1);
-  return buf;
+  std::string s;
+  if (!read_scalar_string(a.attr.get(), a.type.get(), s)) impl_->fail(a.label);
+  return s;
 }
 
 }  // namespace aqueous::io
