@@ -371,20 +371,17 @@ nlohmann::json run_reproduce(const ReproduceOptions& o, const Log& log) {
     also[a.name] = rec;
   }
 
+  // The steps table: each step's record without its result.
+  auto step_status = [](const nlohmann::json& rec) {
+    nlohmann::json st = {{"status", rec.value("status", "")}};
+    for (const char* k : {"wall_s", "error", "reason"})
+      if (rec.contains(k)) st[k] = rec[k];
+    return st;
+  };
   nlohmann::json status;
-  for (const auto& [name, rec] : records.items()) {
-    status[name] = {{"status", rec.value("status", "")}};
-    if (rec.contains("wall_s")) status[name]["wall_s"] = rec["wall_s"];
-    if (rec.contains("error")) status[name]["error"] = rec["error"];
-    if (rec.contains("reason")) status[name]["reason"] = rec["reason"];
-  }
+  for (const auto& [name, rec] : records.items()) status[name] = step_status(rec);
   for (const auto& [scenario_name, rec] : also.items())
-    for (const auto& [name, r] : rec.items()) {
-      nlohmann::json& st = status["also/" + scenario_name + "/" + name];
-      st = {{"status", r.value("status", "")}};
-      for (const char* k : {"wall_s", "error", "reason"})
-        if (r.contains(k)) st[k] = r[k];
-    }
+    for (const auto& [name, r] : rec.items()) status["also/" + scenario_name + "/" + name] = step_status(r);
   j["steps"] = status;
   j["comparisons"] = paper_comparisons(records, also);
   if (!also.empty()) j["flow_speed_dependence"] = flow_speed_dependence(records, also);
