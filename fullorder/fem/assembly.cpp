@@ -26,6 +26,17 @@ std::vector<int> selected_cells(const mesh::Mesh& mesh, const std::vector<int>& 
   return cells;
 }
 
+/// Whether a cell may meet the ball: its bounding sphere (centroid, farthest vertex), which
+/// holds every quadrature point, is within reach of the ball.
+bool meets(const mesh::Mesh& mesh, int cell, const SupportBall& ball) {
+  const auto& v = mesh.cells[cell];
+  const Eigen::Vector3d centroid =
+      0.25 * (mesh.vertices[v[0]] + mesh.vertices[v[1]] + mesh.vertices[v[2]] + mesh.vertices[v[3]]);
+  double reach = 0.0;
+  for (int k = 0; k < 4; ++k) reach = std::max(reach, (mesh.vertices[v[k]] - centroid).norm());
+  return (centroid - ball.centre_m).norm() <= ball.radius_m + reach;
+}
+
 /// Per-cell value of a tag coefficient; throws before any parallel loop.
 std::vector<double> per_cell(const mesh::Mesh& mesh, const TagCoefficient& coefficient) {
   std::map<int, double> cache;
@@ -138,8 +149,10 @@ SparseMatrix assemble_cell_matrix(const FESpace& row_space, const FESpace& col_s
 }
 
 Eigen::VectorXd assemble_cell_vector(const FESpace& space, int quadrature_degree, const CellVectorKernel& kernel,
-                                     const std::vector<int>& region_tags) {
-  const std::vector<int> cells = selected_cells(space.mesh(), region_tags);
+                                     const std::vector<int>& region_tags, const std::optional<SupportBall>& support) {
+  std::vector<int> cells = selected_cells(space.mesh(), region_tags);
+  if (support)
+    std::erase_if(cells, [&](int c) { return !meets(space.mesh(), c, *support); });
   const CellValues prototype(space, quadrature_degree);
   const long n = static_cast<long>(cells.size());
   ErrorTrap trap;
@@ -224,7 +237,7 @@ SparseMatrix assemble_mass(const FESpace& space, const TagCoefficient& c) {
 }
 
 Eigen::VectorXd assemble_load(const FESpace& space, const ScalarFunction& f, const std::vector<int>& region_tags,
-                              int quadrature_degree) {
+                              int quadrature_degree, const std::optional<SupportBall>& support) {
   const int degree = default_degree(quadrature_degree, 2 * space.degree() + 1);
   return assemble_cell_vector(
       space, degree,
@@ -232,7 +245,7 @@ Eigen::VectorXd assemble_load(const FESpace& space, const ScalarFunction& f, con
         for (int q = 0; q < v.n_points(); ++q)  // (3) f v * dx
           local += (f(v.point(q)) * v.jxw(q)) * v.shape_values(q);
       },
-      region_tags);
+      region_tags, support);
 }
 
 SparseMatrix assemble_boundary_mass(const FESpace& space, const std::vector<int>& face_tags,

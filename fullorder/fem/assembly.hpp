@@ -23,6 +23,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -94,9 +95,11 @@ void assemble_cell_matrix(const FESpace& row_space, const FESpace& col_space, in
 /// Same, returning the row_space.n_dofs() x col_space.n_dofs() matrix.
 SparseMatrix assemble_cell_matrix(const FESpace& row_space, const FESpace& col_space, int quadrature_degree,
                                   const CellMatrixKernel& kernel, const std::vector<int>& region_tags = {});
-/// Vector of size space.n_dofs() summed over cells in region_tags (all if empty).
+/// Vector of size space.n_dofs() summed over cells in region_tags (all if empty) that meet
+/// support (all if none).
 Eigen::VectorXd assemble_cell_vector(const FESpace& space, int quadrature_degree, const CellVectorKernel& kernel,
-                                     const std::vector<int>& region_tags = {});
+                                     const std::vector<int>& region_tags = {},
+                                     const std::optional<SupportBall>& support = std::nullopt);
 /// Adds the face matrices of every mesh face whose tag is in face_tags (none if
 /// empty). Serial: boundary faces are few compared with cells.
 void assemble_face_matrix(const FESpace& space, const std::vector<int>& face_tags, int quadrature_degree,
@@ -114,8 +117,9 @@ SparseMatrix assemble_mass(const FESpace& space, const TagCoefficient& c);
 /// (3) Load vector int f v over the cells of region_tags (all cells if empty).
 /// f is called concurrently from several threads (it must be thread-safe).
 /// @param[in] quadrature_degree  -1: 2p+1
+/// @param[in] support  f vanishes outside it (cells beyond it are skipped)
 Eigen::VectorXd assemble_load(const FESpace& space, const ScalarFunction& f, const std::vector<int>& region_tags = {},
-                              int quadrature_degree = -1);
+                              int quadrature_degree = -1, const std::optional<SupportBall>& support = std::nullopt);
 /// (4) Robin/boundary mass int_Gamma alpha u v over faces with a tag in face_tags.
 /// @param[in] alpha  per face tag (or one value)
 SparseMatrix assemble_boundary_mass(const FESpace& space, const std::vector<int>& face_tags,

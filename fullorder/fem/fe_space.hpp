@@ -22,6 +22,14 @@ namespace aqueous::fem {
 
 /// A scalar function of position, x in metres.
 using ScalarFunction = std::function<double(const Eigen::Vector3d& x_m)>;
+
+/// A ball known to hold the support of an integrand: cells that cannot meet it are not
+/// visited (a sharp source touches few cells; the integrand must vanish outside the ball).
+struct SupportBall {
+  Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+};
+
 /// A vector function of position (e.g. a gradient), x in metres.
 using VectorFunction = std::function<Eigen::Vector3d(const Eigen::Vector3d& x_m)>;
 

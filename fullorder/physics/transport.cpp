@@ -299,15 +299,16 @@ void TransportOperator::assemble() {
 }
 
 Eigen::VectorXd TransportOperator::galerkin_load(const fem::ScalarFunction& f, const std::vector<int>& region_tags,
-                                                 int quadrature_degree) const {
+                                                 int quadrature_degree,
+                                                 const std::optional<fem::SupportBall>& support) const {
   const int qd = quadrature_degree >= 0 ? quadrature_degree : 2 * space_->degree() + 2;
-  return fem::assemble_load(*space_, f, region_tags, qd);
+  return fem::assemble_load(*space_, f, region_tags, qd, support);
 }
 
 Eigen::VectorXd TransportOperator::load(const fem::ScalarFunction& f, const std::vector<int>& region_tags,
-                                        int quadrature_degree) const {
+                                        int quadrature_degree, const std::optional<fem::SupportBall>& support) const {
   const int qd = quadrature_degree >= 0 ? quadrature_degree : 2 * space_->degree() + 2;
-  if (!options_.supg) return fem::assemble_load(*space_, f, region_tags, qd);
+  if (!options_.supg) return fem::assemble_load(*space_, f, region_tags, qd, support);
   const VelocityTables tables(velocity_space_->degree(), qd);
   const std::vector<double>& tau = tau_;
   const Eigen::VectorXd& us = reference_velocity_;
@@ -325,7 +326,7 @@ Eigen::VectorXd TransportOperator::load(const fem::ScalarFunction& f, const std:
           if (tau[c] != 0.0) local += (fq * tau[c]) * (v.gradients(q) * ref.u[q]);
         }
       },
-      region_tags);
+      region_tags, support);
 }
 
 Eigen::VectorXd TransportOperator::boundary_load(const std::vector<int>& face_tags,

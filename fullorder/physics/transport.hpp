@@ -84,6 +84,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include <optional>
 #include <vector>
 
 namespace aqueous::physics {
@@ -164,11 +165,13 @@ public:
   /// (7) (f, phi_i + tau u_s.grad phi_i) over the cells of region_tags (all if empty).
   /// @param[in] f  thread-safe, called at quadrature points
   /// @param[in] quadrature_degree  -1: 2p + 2
+  /// @param[in] support  f vanishes outside it (fem::SupportBall)
   Eigen::VectorXd load(const fem::ScalarFunction& f, const std::vector<int>& region_tags = {},
-                       int quadrature_degree = -1) const;
+                       int quadrature_degree = -1, const std::optional<fem::SupportBall>& support = std::nullopt) const;
   /// (7) Galerkin part (f, phi_i) only.
   Eigen::VectorXd galerkin_load(const fem::ScalarFunction& f, const std::vector<int>& region_tags = {},
-                                int quadrature_degree = -1) const;
+                                int quadrature_degree = -1,
+                                const std::optional<fem::SupportBall>& support = std::nullopt) const;
   /// (7) <g, phi_i> over the faces tagged face_tags (boundary flux; no SUPG term).
   Eigen::VectorXd boundary_load(const std::vector<int>& face_tags, const fem::ScalarFunction& g) const;
 

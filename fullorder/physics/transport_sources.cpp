@@ -110,6 +110,10 @@ fem::ScalarFunction rod_indicator(const Rod& rod, double smoothing_m) {
   };
 }
 
+fem::SupportBall rod_support(const Rod& rod, double smoothing_m) {
+  return {rod.centre_m, std::hypot(0.5 * rod.length_m, 0.5 * rod.diameter_m) + kRodZeroWidths * smoothing_m};
+}
+
 Rod implant_rod(mesh::AnteriorSegmentParams params, double angle_deg) {
   params.with_implant = true;
   params.implant_angle_deg = angle_deg;
@@ -143,13 +147,14 @@ void check_rod_in_mesh(const fem::FESpace& space, const Rod& rod, const std::str
 }
 
 Eigen::VectorXd release_distribution(const TransportOperator& op, const fem::ScalarFunction& density,
-                                     const std::vector<int>& region_tags, int quadrature_degree) {
-  const Eigen::VectorXd galerkin = op.galerkin_load(density, region_tags, quadrature_degree);
+                                     const std::vector<int>& region_tags, int quadrature_degree,
+                                     const std::optional<fem::SupportBall>& support) {
+  const Eigen::VectorXd galerkin = op.galerkin_load(density, region_tags, quadrature_degree, support);
   const double total = galerkin.sum();
   if (!(total > 0.0))
     throw InputError("release density has no mass on the mesh (int f = " + std::to_string(total) +
                      "): the source region misses every quadrature point");
-  return op.load(density, region_tags, quadrature_degree) / total;
+  return op.load(density, region_tags, quadrature_degree, support) / total;
 }
 
 ReleaseSource implant_release(const TransportOperator& op, const Rod& rod, double smoothing_m, double dose,
@@ -162,7 +167,9 @@ ReleaseSource implant_release(const TransportOperator& op, const Rod& rod, doubl
   s.name = "implant";
   s.initial_mass = dose;
   s.rate_1_s = 1.0 / timescale_s;
-  s.distribution = release_distribution(op, rod_indicator(rod, smoothing_m));
+  // the rod touches a few hundred cells of the mesh: visit only those (the cells skipped add
+  // exact zeros, so the vector is the same to round-off; to the bit with one thread)
+  s.distribution = release_distribution(op, rod_indicator(rod, smoothing_m), {}, 8, rod_support(rod, smoothing_m));
   return s;
 }
 

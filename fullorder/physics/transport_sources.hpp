@@ -76,6 +76,10 @@ double rod_signed_distance(const Rod& rod, const Eigen::Vector3d& x_m);
 /// Smoothed indicator chi = (1 - tanh(s / delta)) / 2 of the rod, s the signed distance;
 /// delta = 0 gives the sharp indicator (1 inside, 0 outside).
 fem::ScalarFunction rod_indicator(const Rod& rod, double smoothing_m);
+/// A ball outside which rod_indicator is exactly 0.0 in double precision: the rod's bounding
+/// sphere widened by kRodZeroWidths smoothing widths (1 - tanh(x) rounds to 0 for x > 19.1).
+inline constexpr double kRodZeroWidths = 24.0;
+fem::SupportBall rod_support(const Rod& rod, double smoothing_m);
 /// The rod of the implant at an angular position along the iridocorneal angle
 /// (mesh::derive_geometry with the implant enabled: lying on the iris, tangent to the angle).
 /// @param[in] angle_deg  0 = inferior (6 o'clock, -x), positive towards +y (nasal in the paper's convention)
@@ -90,9 +94,11 @@ void check_rod_in_mesh(const fem::FESpace& space, const Rod& rod, const std::str
 /// @param[in] density             f >= 0, thread-safe
 /// @param[in] region_tags         cells where f is integrated (all if empty)
 /// @param[in] quadrature_degree   of the cell rule (default 8: f may be sharp)
+/// @param[in] support             f is 0 outside it (cells beyond it are skipped)
 /// @throws InputError if int f_h <= 0 (the density misses every quadrature point)
 Eigen::VectorXd release_distribution(const TransportOperator& op, const fem::ScalarFunction& density,
-                                     const std::vector<int>& region_tags = {}, int quadrature_degree = 8);
+                                     const std::vector<int>& region_tags = {}, int quadrature_degree = 8,
+                                     const std::optional<fem::SupportBall>& support = std::nullopt);
 
 /// Implant release from an immersed rod (smoothed indicator) with rate gamma = 1 / timescale.
 /// @throws InputError for a non-positive dose or timescale, negative smoothing

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -258,6 +259,20 @@ QueryResult RouteEvaluator::evaluate_adjoint_outputs(const Query& q, std::chrono
 
 namespace {
 using Flow = detail::EvaluatorFlow;
+
+/// The reduced model conserves mass to round-off (the constant is in span Phi; the released and
+/// cleared amounts are exact functionals of the trajectory), so a balance error above
+/// kMassBalanceWarning of the dose means the model's operators and sources disagree, e.g. a
+/// rom.h5 edited by hand or written by a different build: the numbers are then not to be trusted.
+void warn_if_unbalanced(QueryResult& res) {
+  if (!(res.mass_balance_error > kMassBalanceWarning)) return;
+  char msg[200];
+  std::snprintf(msg, sizeof msg,
+                "mass balance off by %.3g of the dose (more than %.0e): the model's operators and sources "
+                "disagree (a damaged or edited model file?); do not trust these outputs",
+                res.mass_balance_error, kMassBalanceWarning);
+  res.warnings.push_back(msg);
+}
 
 /// Sizes, signs and ordering of a query's numbers.
 void check_query(const RouteModel& m, const Query& q) {
@@ -542,6 +557,7 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   const Eigen::Index N = static_cast<Eigen::Index>(t.size());
   const Eigen::MatrixXd zeta = fc.propagator->coordinates(src.a0, src.releases, t);
   trajectory_outputs(m, fc, src, q, zeta, res);
+  warn_if_unbalanced(res);
   const InjectionField inj = injection ? injection_field(m, enrichment_, fc, src, q, res) : InjectionField{};
   const std::vector<int> cv_index = cv_indices(m);
   set_cv(res, cv_index);

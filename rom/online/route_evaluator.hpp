@@ -66,6 +66,9 @@ struct OutputSeries {
   std::vector<double> mean_error;   ///< estimate of |mean error|
 };
 
+/// A query whose mass balance (QueryResult::mass_balance_error) is worse than this warns.
+inline constexpr double kMassBalanceWarning = 1e-6;
+
 struct QueryResult {
   std::vector<double> times_s;
   std::vector<double> fluid;        ///< 1^T M c

@@ -102,6 +102,37 @@ TEST(TransportRoutes, ImplantReleaseIntegratesToTheDose) {
   EXPECT_THROW(physics::check_rod_in_mesh(*box.space, rod, "implant.angle_deg"), InputError);
 }
 
+/// The implant's source is assembled only on the cells near the rod (physics::rod_support):
+/// outside that ball the smoothed indicator is exactly 0.0, so the vector equals the one
+/// assembled over every cell.
+TEST(TransportRoutes, ImplantSourceOnTheCellsNearTheRodEqualsTheWholeMesh) {
+  TransportBox box({0, 0, 0}, {1, 1, 1}, 10, 1);
+  const Eigen::VectorXd u = box.velocity([](const Eigen::Vector3d& x) { return test::cellular_flow(x, 1.0); });
+  physics::TransportDiscretisation opt;
+  opt.reference_diffusivity_m2_s = 1e-4;  // SUPG active: its part of the load is restricted too
+  const physics::TransportOperator op(*box.space, *box.velocity_space, {u}, opt);
+  physics::Rod rod;
+  rod.centre_m = Eigen::Vector3d(0.4, 0.45, 0.5);
+  rod.axis = Eigen::Vector3d(1, 1, 0).normalized();
+  rod.length_m = 0.2;
+  rod.diameter_m = 0.04;
+  const double smoothing = 0.004;
+  const fem::ScalarFunction chi = physics::rod_indicator(rod, smoothing);
+  // beyond the support ball the indicator is exactly zero (and already at 19.5 widths)
+  const Eigen::Vector3d side(0.0, 0.0, 1.0);  // normal to the axis
+  for (double widths : {19.5, physics::kRodZeroWidths})
+    EXPECT_EQ(chi(rod.centre_m + (0.5 * rod.diameter_m + widths * smoothing) * side), 0.0) << widths;
+  EXPECT_GT(chi(rod.centre_m + (0.5 * rod.diameter_m + 15.0 * smoothing) * side), 0.0);
+  const fem::SupportBall ball = physics::rod_support(rod, smoothing);
+  EXPECT_LT(ball.radius_m, 0.25);  // a small part of the box
+  const Eigen::VectorXd near = physics::implant_release(op, rod, smoothing, 1.0, 1.0).distribution;
+  const Eigen::VectorXd all = physics::release_distribution(op, chi);
+  std::printf("implant source near the rod vs whole mesh: max difference %.3e (max entry %.3e)\n",
+              (near - all).cwiseAbs().maxCoeff(), all.cwiseAbs().maxCoeff());
+  EXPECT_LE((near - all).cwiseAbs().maxCoeff(), 1e-14 * all.cwiseAbs().maxCoeff());
+  EXPECT_GT(all.cwiseAbs().maxCoeff(), 0.0);
+}
+
 /// Lens: J(t) = J0 exp(-t/tau) on one face with J0 = M / (A tau) (eqs. 6-7);
 /// in a closed box all of it stays: int c = M (1 - exp(-t/tau)).
 TEST(TransportRoutes, LensFluxIntegratesToTheDose) {

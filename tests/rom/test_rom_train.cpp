@@ -198,6 +198,16 @@ TEST(RomTrain, ImplantReproducesTrainingRunAndEstimateBoundsUnseenError) {
   EXPECT_LT(train.truth.relative_field_error, 5e-3);
   EXPECT_GE(train.effectivity(), 1.0);
   EXPECT_LT(train.result.mass_balance_error, 1e-10);
+  for (const auto& w : train.result.warnings) EXPECT_EQ(w.find("mass balance"), std::string::npos) << w;
+  {  // a model whose reduced source disagrees with its release (a file edited by hand): the query warns
+    rom::RouteModel edited = model;
+    edited.source_reduced *= 2.0;
+    const rom::QueryResult r = rom::RouteEvaluator(edited).evaluate(q);
+    EXPECT_GT(r.mass_balance_error, 0.1);
+    bool warned = false;
+    for (const auto& w : r.warnings) warned = warned || w.find("mass balance off by") != std::string::npos;
+    EXPECT_TRUE(warned);
+  }
   // unseen angle and timescale
   for (auto [angle, ts] : {std::pair{25.0, 0.3}, std::pair{-13.0, 2.0}, std::pair{44.0, 0.05}}) {
     q.location_deg = angle;
