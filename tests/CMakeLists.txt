@@ -7,6 +7,7 @@ function(aqueous_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(common)
 add_subdirectory(mesh)
 add_subdirectory(fem)
 add_subdirectory(la)

@@ -25,7 +25,7 @@ Command add_query_command(CLI::App& root) {
   auto outputs_only = std::make_shared<bool>(false);
   add_scenario_options(*cmd, *opts, /*out_required=*/false);
   cmd->add_option("--rom", *rom_path, "ROM file written by aqueous train")->required();
-  cmd->add_flag("--info", *info, "print the trained routes, ranges and provenance as JSON and exit");
+  auto* info_flag = cmd->add_flag("--info", *info, "print the trained routes, ranges and provenance as JSON and exit");
   cmd->add_option("--route", request->route, "delivery route: injection, implant or lens");
   cmd->add_option("--timescale-s", request->timescale_s, "release timescale [s]: 1/gamma (implant) or tau (lens)");
   cmd->add_option("--location", request->location,
@@ -35,6 +35,10 @@ Command add_query_command(CLI::App& root) {
                 "the outputs and their bounds only: the injection (output adjoint) skips the field and its estimate");
   const auto enrichment = add_enrichment_options(*cmd, "solve");
   cmd->add_flag("--fields", *fields, "with --out: also write the reconstructed c = Phi a(t) as DIR/rom_fields.h5 + .xdmf");
+  // --info reads no scenario and evaluates nothing: a query option beside it would be ignored
+  for (const char* name : {"--route", "--timescale-s", "--location", "--no-estimate", "--outputs-only", "--fields",
+                           "--out", "--set", "--preset", "--config", "--enrich-field", "--enrichment-vectors"})
+    info_flag->excludes(cmd->get_option(name));
   cmd->footer(
       "The same --route, --timescale-s, --location and scenario options (--config, --set: dose, output times\n"
       "transport.n_times / t_star_end, defaults) as aqueous transport. Prints the outputs as JSON; with --out DIR\n"

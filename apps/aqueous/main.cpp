@@ -4,6 +4,7 @@
 //   128 + signal for SIGINT / SIGTERM / SIGHUP (130, 143, 129), after removing this
 //   process's temporaries (io/temporaries.hpp): what Ctrl-C, `timeout` and a scheduler send.
 #include "aqueous/common/error.hpp"
+#include "aqueous/common/printable.hpp"
 #include "aqueous/io/temporaries.hpp"
 #include "common_options.hpp"
 
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
   static std::atomic<const char*> name{"aqueous"};
   handle_stop_signals(&name);
   CLI::App root{"aqueous: aqueous-humour flow and ocular drug transport in the anterior segment\n"
-                "(full-order FE model of Begum et al.; reduced models come in later versions)"};
+                "(full-order FE model after Begum et al. and the POD-Galerkin reduced models it trains)"};
   root.require_subcommand(1);
   root.set_version_flag("--version", "aqueous 0.1.0");
   root.footer("Example: aqueous run --config paper --preset coarse --out out/paper\n"
@@ -95,8 +96,13 @@ int main(int argc, char** argv) {
   try {
     root.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = root.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return root.exit(e);  // --help, --version
+    // one line, as for every other bad input (CLI11's own message adds a second)
+    const auto parsed = root.get_subcommands();
+    const std::string command = parsed.empty() ? std::string() : " " + parsed.front()->get_name();
+    std::cerr << "aqueous" << command << ": error: " << aqueous::printable_line(e.what(), 600) << " (see 'aqueous"
+              << command << " --help')" << std::endl;
+    return 2;
   }
   try {
     for (const auto& c : commands)
@@ -105,13 +111,13 @@ int main(int argc, char** argv) {
         return c.run();
       }
   } catch (const aqueous::InputError& e) {
-    std::cerr << "aqueous " << name << ": error: " << e.what() << std::endl;
+    std::cerr << "aqueous " << name << ": error: " << aqueous::printable_line(e.what(), 2000) << std::endl;
     return 2;
   } catch (const aqueous::SolverError& e) {
-    std::cerr << "aqueous " << name << ": solver failed: " << e.what() << std::endl;
+    std::cerr << "aqueous " << name << ": solver failed: " << aqueous::printable_line(e.what(), 2000) << std::endl;
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "aqueous " << name << ": internal error: " << e.what() << std::endl;
+    std::cerr << "aqueous " << name << ": internal error: " << aqueous::printable_line(e.what(), 2000) << std::endl;
     return 1;
   }
   return 1;

@@ -1,3 +1,4 @@
 target_sources(aqueous_fullorder PRIVATE
+  printable.cpp
   progress.cpp
 )

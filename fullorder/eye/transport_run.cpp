@@ -128,8 +128,11 @@ void check_transport_request(const scenario::Scenario& sc, const TransportReques
   if (r.timescale_s) {
     if (r.route == "injection")
       throw InputError("--timescale-s: the injection route has no release timescale (t_char = V_AC / Q)");
-    if (!(*r.timescale_s > 0.0) || !std::isfinite(*r.timescale_s))
-      throw InputError("--timescale-s " + std::to_string(*r.timescale_s) + ": expected a positive release timescale in s");
+    if (!(*r.timescale_s > 0.0) || !std::isfinite(*r.timescale_s)) {
+      char given[32];
+      std::snprintf(given, sizeof given, "%.6g", *r.timescale_s);
+      throw InputError("--timescale-s " + std::string(given) + ": expected a positive release timescale in s");
+    }
   }
   if (r.route == "lens" && !r.location.empty())
     throw InputError("--location '" + r.location + "': the lens route releases over the whole cornea (no location)");

@@ -2,6 +2,7 @@
 #include "aqueous/scenario/scenario.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/common/printable.hpp"
 
 #include <dlfcn.h>
 #include <toml.hpp>
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace aqueous::scenario {
@@ -154,27 +156,7 @@ void flatten(const toml::value& table, const std::string& prefix, FlatMap& out) 
   }
 }
 
-/// One printable line of at most max_chars: line breaks and tabs become spaces, other control
-/// and non-ASCII bytes \xNN, so that a message never carries raw bytes of a bad file.
-std::string one_line(const std::string& text, std::size_t max_chars = 240) {
-  std::string out;
-  for (unsigned char ch : text) {
-    if (out.size() >= max_chars) {
-      out += "...";
-      break;
-    }
-    if (ch == '\n' || ch == '\r' || ch == '\t') {
-      if (!out.empty() && out.back() != ' ') out += ' ';
-    } else if (ch < 0x20 || ch > 0x7e) {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", ch);
-      out += hex;
-    } else {
-      out += static_cast<char>(ch);
-    }
-  }
-  return out;
-}
+std::string one_line(const std::string& text, std::size_t max_chars = 240) { return printable_line(text, max_chars); }
 
 /// Arrays and inline tables nested deeper than this are refused before parsing: the TOML
 /// parser recurses per level and a deep enough value overflows the stack. No scenario value
@@ -419,13 +401,27 @@ Scenario load_unescaped(const std::string& path, const std::vector<std::string>&
                        sc.files.back() + "': expected " + kind_name(spec->kind));
   }
 
+  std::map<std::string, std::string> given;  // key -> value of the overrides so far
   for (const auto& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
       throw InputError("--set '" + o + "': expected section.key=value");
     const std::string key = o.substr(0, eq);
-    if (!find_spec(key)) throw InputError("--set: unknown scenario key '" + key + "'" + suggestion(key));
-    flat[key] = parse_override_value(o.substr(eq + 1));
+    const KeySpec* spec = find_spec(key);
+    if (!spec) throw InputError("--set: unknown scenario key '" + key + "'" + suggestion(key));
+    toml::value value = parse_override_value(o.substr(eq + 1));
+    // each override is checked as it comes, before a later one (--preset) may replace it; a
+    // text key takes the text as written (--set mesh.preset=3 is the preset named "3")
+    if (spec->kind == Kind::Text && !value.is_string()) value = toml::value(o.substr(eq + 1));
+    if (!has_kind(value, spec->kind))
+      throw InputError("--set " + key + "=" + one_line(o.substr(eq + 1), 80) + ": expected " + kind_name(spec->kind));
+    // one key given twice with different values (--set twice, or --set mesh.preset and
+    // --preset) is a mistake either way: neither is taken silently
+    const auto [seen, first] = given.emplace(key, show(value));
+    if (!first && seen->second != show(value))
+      throw InputError("scenario key '" + key + "' given twice, as " + one_line(seen->second, 60) + " and " +
+                       one_line(show(value), 60) + " (--set, --preset): give it once");
+    flat[key] = std::move(value);
   }
   for (const auto& [k, v] : flat) sc.raw[k] = show(v);
 

@@ -239,6 +239,12 @@ add_test(NAME app.signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_signals.sh $
 add_test(NAME app.reliability COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_reliability.sh ${AQ} ${SMOKE}/reliability ${ROM})
 set_tests_properties(app.reliability PROPERTIES DEPENDS app.train.tiny)
 
+# Seeded random mutations of valid command lines (query, explore, --info, a tiny transport):
+# exit 0, or exit 2 with one printable line; no crash, hang or leftover temporary.
+add_test(NAME app.fuzz.cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py ${AQ} ${ROM}
+                                   ${SMOKE}/fuzz-cli --cases 100)
+set_tests_properties(app.fuzz.cli PROPERTIES DEPENDS app.train.tiny ENVIRONMENT ${TRANSPORT_ENV})
+
 # The installed package: cmake --install into a temporary prefix, examples/cpp built
 # against it with find_package(aqueous), its query equal to the CLI's.
 add_test(NAME app.install.example

@@ -134,9 +134,18 @@ TEST(Scenario, PostureAsGravityVector) {
 }
 
 namespace {
-/// A message a terminal shows as one line: no line break, no control or non-ASCII byte.
+/// One line without control bytes, in well-formed UTF-8 (a loose check: lead byte and
+/// continuation bytes; common/printable.hpp has the strict one).
 bool printable_one_line(const std::string& m) {
-  return std::all_of(m.begin(), m.end(), [](unsigned char c) { return c >= 0x20 && c <= 0x7e; });
+  for (std::size_t i = 0; i < m.size();) {
+    const unsigned char c = static_cast<unsigned char>(m[i]);
+    const std::size_t n = c < 0x80 ? 1 : c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7f)) || i + n > m.size()) return false;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(m[i + k]) & 0xc0) != 0x80) return false;
+    i += n;
+  }
+  return true;
 }
 }  // namespace
 
@@ -172,6 +181,25 @@ TEST(Scenario, BadBytesAreNotEchoed) {
   EXPECT_NE(m.find("not valid TOML"), std::string::npos) << m;
   EXPECT_TRUE(printable_one_line(m)) << m;
   EXPECT_LT(m.size(), 600u);
+}
+
+TEST(Scenario, WrongTypeInAnOverrideIsRefusedEvenWhereALaterOverrideGivesTheKey) {
+  // --set drug.dose_ug=abc --set drug.dose_ug=5: the first is an error, not replaced silently
+  for (const std::vector<std::string>& overrides :
+       {std::vector<std::string>{"drug.dose_ug=abc"}, {"drug.dose_ug=abc", "drug.dose_ug=5"},
+        {"implant.enabled=3", "implant.enabled=false"}}) {
+    const std::string m = message_of([&] { load_scenario(resolve_scenario_path("paper"), overrides); });
+    EXPECT_NE(m.find("--set " + overrides[0]), std::string::npos) << m;
+    EXPECT_NE(m.find("expected"), std::string::npos) << m;
+  }
+  // a text key takes the text as written (a numeric preset name is then an unknown preset)
+  EXPECT_EQ(load_scenario(resolve_scenario_path("paper"), {"mesh.preset=3"}).mesh_preset, "3");
+  // a key given twice: the same value is fine, two values are refused (neither wins silently)
+  EXPECT_EQ(load_scenario(resolve_scenario_path("paper"), {"mesh.preset=tiny", "mesh.preset=\"tiny\""}).mesh_preset,
+            "tiny");
+  const std::string twice =
+      message_of([&] { load_scenario(resolve_scenario_path("paper"), {"mesh.preset=coarse", "mesh.preset=\"tiny\""}); });
+  EXPECT_NE(twice.find("'mesh.preset' given twice, as coarse and tiny"), std::string::npos) << twice;
 }
 
 TEST(Scenario, WrongTypeInAFileIsRefusedEvenWhereAnOverrideGivesTheKey) {

@@ -1,0 +1,1 @@
+aqueous_add_test(tests_common test_printable.cpp)
