@@ -642,36 +642,74 @@ def particle_trajectories_figure(run_dir, fig_dir):
     out = os.path.join(fig_dir, f"particle_trajectories_{s['route']}.png")
     fig.savefig(out, dpi=150)
 def saccade_figure(out_dir, fig_dir):
-    """omega(t) and theta(t); max and mean corneal wall shear stress against the steady value; perturbation KE."""
+    """Figure 6 (flow part): omega(t) and theta(t); max and mean corneal wall shear stress against the
+    steady value; perturbation KE; streamlines of the flow in the eye's frame on the mid-plane normal to
+    the rotation axis, steady and at the instants the run sampled (each leg's peak omega and end, relaxed)."""
     path = os.path.join(out_dir, "saccade.csv")
     if not os.path.exists(path):
         return None
     s = json.load(open(os.path.join(out_dir, "saccade_summary.json")))
     t = read_table(path)
     ms = t["t_s"] * 1e3
-    fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    ax = axes[0]
+    h5_path = os.path.join(out_dir, "saccade.h5")
+    panels = []  # (plane, suffix, title)
+    if os.path.exists(h5_path):
+        with h5py.File(h5_path, "r") as h5:
+            if "planes" in h5 and "instant_times_s" in h5["planes"]:
+                name = "horizontal" if s["axis"] == "vertical" else "mid_sagittal"
+                times = h5["planes"]["instant_times_s"][...]
+                labels = h5["planes"]["instant_times_s"].attrs["labels"]
+                labels = (labels.decode() if isinstance(labels, bytes) else str(labels)).split(";")
+                panels.append((name, "_steady", "steady (no saccade)"))
+                for k, (tk, label) in enumerate(zip(times, labels)):
+                    panels.append((name, f"_t{k}", f"{label}, t = {tk * 1e3:.0f} ms"))
+    n_rows = 1 + (len(panels) + 2) // 3
+    # the panels are wide and flat (the chamber is 2.6 mm deep, 11 mm across)
+    fig = plt.figure(figsize=(13, 3.4 + 2.3 * (n_rows - 1)), constrained_layout=True)
+    grid = fig.add_gridspec(n_rows, 3, height_ratios=[1.5] + [1.0] * (n_rows - 1))
+    ax = fig.add_subplot(grid[0, 0])
     ax.plot(ms, t["omega_deg_s"], label="omega")
     ax.set_ylabel("omega [deg/s]")
+    ax.set_xlabel("t [ms]")
     ax2 = ax.twinx()
     ax2.plot(ms, t["theta_deg"], color="tab:gray", ls="--", label="theta")
     ax2.set_ylabel("theta [deg]")
-    ax.set_title(f"{s['amplitude_deg']:g} deg saccade, D = {s['duration_ms']:.1f} ms, axis {s['axis']}, "
-                 f"Wo = {s['womersley']['value']:.1f} ({s['mesh_preset']})")
-    ax = axes[1]
+    ax = fig.add_subplot(grid[0, 1])
     c = s["walls"]["cornea"]
     ax.plot(ms, t["max_wss_cornea_pa"], label="max")
     ax.plot(ms, t["mean_wss_cornea_pa"], label="area mean")
     ax.axhline(c["steady_max_wss_Pa"], color="k", ls=":", label="steady max")
     ax.set_ylabel("corneal WSS [Pa]")
-    ax.legend()
-    ax = axes[2]
+    ax.set_xlabel("t [ms]")
+    ax.legend(fontsize=8)
+    ax = fig.add_subplot(grid[0, 2])
     ke = np.maximum(t["ke_perturbation"], 1e-30)
     ax.semilogy(ms, ke)
     ax.set_ylim(ke.max() * 1e-6, ke.max() * 3)
     ax.set_ylabel("perturbation KE [J]")
     ax.set_xlabel("t [ms]")
-    fig.tight_layout()
+    if panels:
+        with h5py.File(h5_path, "r") as h5:
+            for k, (name, suffix, title) in enumerate(panels):
+                ax = fig.add_subplot(grid[1 + k // 3, k % 3])
+                u, v, speed = plane(h5, name, "speed_um_s" + suffix)
+                _, _, vu = plane(h5, name, "velocity_u_um_s" + suffix)
+                _, _, vv = plane(h5, name, "velocity_v_um_s" + suffix)
+                inside = np.isfinite(speed)
+                cs = ax.contourf(u, v, np.ma.masked_where(~inside, speed), levels=20, cmap="viridis")
+                ax.streamplot(u, v, np.where(inside, vu, 0.0), np.where(inside, vv, 0.0), density=1.2,
+                              color="w", linewidth=0.5, arrowsize=0.6)
+                ax.contour(u, v, inside.astype(float), levels=[0.5], colors="k", linewidths=0.6)
+                ax.set_aspect("equal")
+                ax.set_xlabel(PLANE_LABELS[name][0], fontsize=8)
+                ax.set_ylabel(PLANE_LABELS[name][1], fontsize=8)
+                ax.set_title(f"{title}; max {np.nanmax(speed):.0f} µm/s", fontsize=8)
+                cb = fig.colorbar(cs, ax=ax, label="|u| [µm/s]", location="bottom", shrink=0.7, aspect=30)
+                cb.locator = matplotlib.ticker.MaxNLocator(5)
+                cb.update_ticks()
+    fig.suptitle(f"{s['amplitude_deg']:g} deg saccade, D = {s['duration_ms']:.1f} ms, axis {s['axis']}, "
+                 f"Wo = {s['womersley']['value']:.1f} ({s['mesh_preset']})"
+                 + ("; streamlines of the flow relative to the eye" if panels else ""), fontsize=10)
     out = os.path.join(fig_dir, f"saccade_{s['amplitude_deg']:g}deg.png")
     fig.savefig(out, dpi=120)
     plt.close(fig)

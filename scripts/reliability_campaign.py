@@ -201,6 +201,7 @@ def corruption(aq, work, env, rom, rng, n_flips):
 def train_interrupted(aq, work, env, rng, n, sig, reference_sig, duration_s):
     c = Campaign("kill-train" if sig == signal.SIGKILL else "term-train")
     d = os.path.join(work, c.name)
+    interrupted = 0
     for k in range(n):
         shutil.rmtree(d, ignore_errors=True)
         os.makedirs(d)
@@ -216,6 +217,7 @@ def train_interrupted(aq, work, env, rng, n, sig, reference_sig, duration_s):
             p.send_signal(sig)
         err = p.communicate(timeout=120)[1]
         c.cases += 1
+        interrupted += not finished
         if not finished:
             if sig == signal.SIGTERM:
                 if p.returncode != 128 + signal.SIGTERM:
@@ -233,7 +235,8 @@ def train_interrupted(aq, work, env, rng, n, sig, reference_sig, duration_s):
         left = temporaries(d)
         if left:
             c.fail(f"{k}: after the resume, temporaries left: {left[:3]}")
-    c.notes.append(f"{n} signals at uniform times in [0.2, 0.95] x {duration_s:.1f} s (an uninterrupted train)")
+    c.notes.append(f"{n} signals at uniform times in [0.2, 0.95] x {duration_s:.1f} s (an uninterrupted train), "
+                   f"{interrupted} landed before the train ended")
     return c
 
 
@@ -278,6 +281,7 @@ def concurrency(aq, work, env, rom, n):
 def signals(aq, work, env, rng, n):
     c = Campaign("signals")
     d = os.path.join(work, "signals")
+    stopped = 0
     for k in range(n):
         cache = os.path.join(d, f"cache{k % 2}")  # every other run builds its cache entry cold
         if k % 2 == 0:
@@ -294,6 +298,7 @@ def signals(aq, work, env, rng, n):
             p.send_signal(sig)
         err = p.communicate(timeout=120)[1]
         c.cases += 1
+        stopped += p.returncode == 128 + sig
         if p.returncode not in (0, 128 + sig):
             c.fail(f"{k}: {sig.name} at {at:.1f} s: exit {p.returncode}: {err[-300:]!r}")
         elif p.returncode != 0 and len(lines(err)) != 1:
@@ -301,6 +306,7 @@ def signals(aq, work, env, rng, n):
         left = temporaries(d)
         if left:
             c.fail(f"{k}: {sig.name} at {at:.1f} s left {left[:3]}")
+    c.notes.append(f"{n} signals at uniform times in [0.3, 6] s, {stopped} stopped a run")
     return c
 
 

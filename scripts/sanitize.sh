@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The unit tests under AddressSanitizer + UndefinedBehaviorSanitizer: a separate build in
-# build-asan/ (-DAQUEOUS_SANITIZE=address,undefined, -O1 -g), the gtest suites of fullorder/
+# build-asan/ (-DAQUEOUS_SANITIZE=address,undefined, -O1 -g1: line tables are enough for the
+# reports and compile faster than full debug information), the gtest suites of fullorder/
 # and rom/ only (not the app, Python or install tests: they run the whole pipeline and
 # would take far longer under ASan). A finding stops the test that hit it (no recovery).
+# CI runs it after the README's test command (.ci/run).
 # Usage: scripts/sanitize.sh [BUILD_DIR]      (default build-asan/; reuses it when it exists)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$here/build-asan}"
 jobs="$(nproc)"
-cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DAQUEOUS_SANITIZE=address,undefined -DAQUEOUS_BUILD_PYTHON=OFF > "$build.configure.log"
 # Only the unit-test programs (and the libraries they link): the executable, the Python
 # module and the benchmarks are not run here.

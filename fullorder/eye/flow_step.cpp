@@ -28,24 +28,6 @@ void add_velocity(io::FieldWriter& out, const std::string& name, const fem::FESp
   out.add_field({name, "m/s", io::FieldLocation::p2_nodes, 3}, values);
 }
 
-// Velocity magnitude and the two in-plane components on each mid-plane [um/s].
-void write_velocity_planes(io::Hdf5Writer& h5, const std::vector<io::PlaneGrid>& planes,
-                           const fem::PointLocator& locator, const fem::FESpace& V, const Eigen::VectorXd& u) {
-  const int n = V.n_dofs();
-  for (const auto& grid : planes) {
-    std::array<Eigen::MatrixXd, 3> comp;
-    for (int k = 0; k < 3; ++k) comp[k] = sample_plane(grid, locator, V, u.segment(k * n, n)) * 1e6;
-    const Eigen::MatrixXd mag = (comp[0].array().square() + comp[1].array().square() + comp[2].array().square()).sqrt();
-    const Eigen::MatrixXd in_u = comp[0] * grid.axis_u.x() + comp[1] * grid.axis_u.y() + comp[2] * grid.axis_u.z();
-    const Eigen::MatrixXd in_v = comp[0] * grid.axis_v.x() + comp[1] * grid.axis_v.y() + comp[2] * grid.axis_v.z();
-    auto put = [&](const char* name, const Eigen::MatrixXd& m) {
-      io::write_plane_field(h5, grid, name, "um/s", std::span<const double>(m.data(), m.size()));
-    };
-    put("speed_um_s", mag);
-    put("velocity_u_um_s", in_u);
-    put("velocity_v_um_s", in_v);
-  }
-}
 
 /// How the Schur CG applied A^-1: CHOLMOD's factor size, or the PETSc Krylov counts
 /// (inner iterations summed over the four basis solves).

@@ -2,7 +2,9 @@
 // the paper's contour figures, plane sampling of FE fields.
 #include "aqueous/eye/planes.hpp"
 
+#include <array>
 #include <cmath>
+#include <string>
 
 namespace aqueous::eye {
 
@@ -38,6 +40,26 @@ Eigen::MatrixXd sample_plane(const io::PlaneGrid& grid, const fem::PointLocator&
   // fem::sample_grid takes axes spanning the whole grid; PlaneGrid has unit axes and spacings.
   return fem::sample_grid(locator, space, u, grid.origin, grid.axis_u * grid.spacing_u_m * (grid.n_u - 1),
                           grid.axis_v * grid.spacing_v_m * (grid.n_v - 1), grid.n_u, grid.n_v);
+}
+
+void write_velocity_planes(io::Hdf5Writer& h5, const std::vector<io::PlaneGrid>& planes,
+                           const fem::PointLocator& locator, const fem::FESpace& V, const Eigen::VectorXd& u,
+                           std::string_view suffix) {
+  const int n = V.n_dofs();
+  for (const auto& grid : planes) {
+    std::array<Eigen::MatrixXd, 3> comp;
+    for (int k = 0; k < 3; ++k) comp[k] = sample_plane(grid, locator, V, u.segment(k * n, n)) * 1e6;
+    const Eigen::MatrixXd mag = (comp[0].array().square() + comp[1].array().square() + comp[2].array().square()).sqrt();
+    const Eigen::MatrixXd in_u = comp[0] * grid.axis_u.x() + comp[1] * grid.axis_u.y() + comp[2] * grid.axis_u.z();
+    const Eigen::MatrixXd in_v = comp[0] * grid.axis_v.x() + comp[1] * grid.axis_v.y() + comp[2] * grid.axis_v.z();
+    auto put = [&](const char* name, const Eigen::MatrixXd& m) {
+      io::write_plane_field(h5, grid, std::string(name) + std::string(suffix), "um/s",
+                            std::span<const double>(m.data(), m.size()));
+    };
+    put("speed_um_s", mag);
+    put("velocity_u_um_s", in_u);
+    put("velocity_v_um_s", in_v);
+  }
 }
 
 void write_plane(io::Hdf5Writer& out, const io::PlaneGrid& grid, const fem::PointLocator& locator,

@@ -22,6 +22,12 @@ std::vector<io::PlaneGrid> midplanes(const mesh::AnteriorSegmentGeometry& g, con
 void write_plane(io::Hdf5Writer& out, const io::PlaneGrid& grid, const fem::PointLocator& locator,
                  const fem::FESpace& space, const Eigen::VectorXd& u, std::string_view name, std::string_view unit);
 
+/// Speed and the two in-plane components [um/s] of the P2 velocity u (components stacked,
+/// V the scalar P2 space) on each plane: /planes/<plane>/{speed,velocity_u,velocity_v}_um_s<suffix>.
+void write_velocity_planes(io::Hdf5Writer& h5, const std::vector<io::PlaneGrid>& planes,
+                           const fem::PointLocator& locator, const fem::FESpace& V, const Eigen::VectorXd& u,
+                           std::string_view suffix = "");
+
 /// Samples u on grid (n_u x n_v, column-major, NaN outside).
 Eigen::MatrixXd sample_plane(const io::PlaneGrid& grid, const fem::PointLocator& locator, const fem::FESpace& space,
                              const Eigen::VectorXd& u);

@@ -175,6 +175,33 @@ SaccadeRunResult run_saccade_step(const scenario::Scenario& sc, const MeshStep& 
     out.write_step("wall_shear_stress", vertex_field(mesh, all_walls.faces(), all_walls.face_means(solver.velocity())));
   };
 
+  // The flow on the mid-planes at the instants of the streamline panels (Figure 6): the
+  // steady flow, each leg's peak angular velocity and end, and the end of the relaxation.
+  const std::vector<io::PlaneGrid> planes = midplanes(mesh_step.geometry, sc);
+  const fem::PointLocator locator(mesh);
+  std::vector<double> instants = {0.5 * kin.duration_s, kin.duration_s};
+  std::vector<std::string> instant_labels = {"leg 1, peak omega", "end of leg 1"};
+  if (kin.return_leg) {
+    instants.push_back(kin.duration_s + kin.pause_s + 0.5 * kin.duration_s);
+    instants.push_back(profile.end_s());
+    instant_labels.push_back("leg 2, peak omega");
+    instant_labels.push_back("end of the saccade");
+  }
+  std::vector<double> instant_times;  // the step end at or after each instant
+  write_velocity_planes(out.hdf5(), planes, locator, V, steady.velocity_m_s, "_steady");
+  auto sample_instants = [&](bool done) {
+    while (instant_times.size() < instants.size() && solver.time_s() >= instants[instant_times.size()] - 1e-12) {
+      write_velocity_planes(out.hdf5(), planes, locator, V, solver.velocity(), "_t" + std::to_string(instant_times.size()));
+      instant_times.push_back(solver.time_s());
+    }
+    if (done) {
+      write_velocity_planes(out.hdf5(), planes, locator, V, solver.velocity(), "_t" + std::to_string(instant_times.size()));
+      instant_times.push_back(solver.time_s());
+      instant_labels.resize(instant_times.size() - 1);
+      instant_labels.push_back("end of the run (relaxed)");
+    }
+  };
+
   std::vector<physics::WallShear> steady_wss;
   for (const auto& w : wss) steady_wss.push_back(w.evaluate(steady.velocity_m_s));
   std::vector<WallPeak> peaks(walls.size());
@@ -246,6 +273,7 @@ SaccadeRunResult run_saccade_step(const scenario::Scenario& sc, const MeshStep& 
     const bool done = !in_saccade && (ke <= sa.ke_fraction * ke_peak || solver.time_s() >= sa.t_max_s);
     if ((in_saccade && (k + 1) % snapshot_every == 0) || (!in_saccade && level_steps == sa.steps_per_level) || done)
       snapshot(solver.time_s());
+    sample_instants(done);
     if (k % 10 == 0 || done) {
       std::ostringstream os;
       os << "saccade: step " << n_steps << ", t = " << solver.time_s() << " s, dt = " << dt * 1e3
@@ -268,6 +296,10 @@ SaccadeRunResult run_saccade_step(const scenario::Scenario& sc, const MeshStep& 
              {"cycle_mean_rms_over_steady_rms",  // sqrt of the kinetic energies: an L2 ratio
               std::sqrt(solver.kinetic_energy_J(mean) / solver.kinetic_energy_J(steady.velocity_m_s))}};
   }
+  out.hdf5().write("planes/instant_times_s", std::span<const double>(instant_times));
+  std::string labels;
+  for (const auto& l : instant_labels) labels += (labels.empty() ? "" : ";") + l;
+  out.hdf5().set_attribute("planes/instant_times_s", "labels", labels);
   out.commit();
 
   // saccade.csv

@@ -56,6 +56,25 @@ check("window = flow run", abs(float(rows[-1]["t_s"]) - s["end_time_s"]) < 1e-12
 with h5py.File(d + "/saccade_transport.h5", "r") as h5:
     for f in ["concentration_saccade_ng_ml", "concentration_steady_ng_ml", "concentration_difference_ng_ml"]:
         check("plane " + f, f in h5["planes"]["mid_sagittal"])
+# the streamline panels' data: the mid-planes at each leg's peak omega and end and at the end of
+# the run, the first at or just after D/2 (a step end), all after the steady flow's samples
+with h5py.File(d + "/saccade.h5", "r") as h5:
+    inst = h5["planes"]["instant_times_s"][...]
+    labels = h5["planes"]["instant_times_s"].attrs["labels"].decode().split(";")
+    D = s["duration_ms"] * 1e-3
+    check("five instants", len(inst) == 5 and len(labels) == 5, list(inst))
+    check("instants in order", bool(np.all(np.diff(inst) > 0)), list(inst))
+    check("first instant at D/2", 0.5 * D - 1e-12 <= inst[0] <= 0.5 * D + 2 * D / 20, inst[0])
+    check("last instant at the end", abs(inst[-1] - s["end_time_s"]) < 1e-12, inst[-1])
+    for plane in ("mid_sagittal", "horizontal"):
+        g = h5["planes"][plane]
+        for suffix in ["_steady"] + [f"_t{k}" for k in range(len(inst))]:
+            for f in ("speed_um_s", "velocity_u_um_s", "velocity_v_um_s"):
+                check(f"plane {plane} {f}{suffix}", f + suffix in g)
+    sp = h5["planes"]["horizontal"]
+    check("peak-omega flow faster than the steady flow",
+          np.nanmax(sp["speed_um_s_t0"][...]) > np.nanmax(sp["speed_um_s_steady"][...]),
+          (np.nanmax(sp["speed_um_s_t0"][...]), np.nanmax(sp["speed_um_s_steady"][...])))
 if errors:
     print("FAILED:", ", ".join(errors))
     sys.exit(1)
