@@ -9,7 +9,7 @@
                  equal an uninterrupted train's, nothing may be left behind;
   term-train     SIGTERM of `train`: exit 143 with one line, nothing left, then resume;
   concurrency    pairs of `query` writing to one output folder;
-  signals        SIGINT / SIGTERM of `transport` at random times.
+  signals        SIGINT / SIGTERM of `transport` at random times within a run.
 
 Every case must end in exit 0 (with a result equal to the reference where one exists) or
 exit 2 with one line (a signal: 128 + signal, one line); no crash, no hang, no silent wrong
@@ -281,17 +281,27 @@ def concurrency(aq, work, env, rom, n):
 def signals(aq, work, env, rng, n):
     c = Campaign("signals")
     d = os.path.join(work, "signals")
-    stopped = 0
+    command = ["transport", "--preset", "tiny", "--route", "implant", "--quiet"]
+
+    def start(k, cache):
+        return subprocess.Popen([aq] + command + ["--out", os.path.join(d, f"t{k}")], stdin=subprocess.DEVNULL,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=dict(env, AQUEOUS_CACHE=cache))
+
+    # how long a run takes with a cold and with a warm cache entry: the signals land within it
+    durations = []
+    for k, cache in enumerate((os.path.join(d, "timing-cache"),) * 2):
+        t0 = time.time()
+        start(f"timing{k}", cache).communicate(timeout=600)
+        durations.append(time.time() - t0)
+    stopped = before_main = 0
     for k in range(n):
-        cache = os.path.join(d, f"cache{k % 2}")  # every other run builds its cache entry cold
-        if k % 2 == 0:
-            shutil.rmtree(cache, ignore_errors=True)
-        out = os.path.join(d, f"t{k}")
-        sig = signal.SIGINT if k % 2 else signal.SIGTERM
-        at = rng.uniform(0.3, 6.0)
-        p = subprocess.Popen([aq, "transport", "--preset", "tiny", "--route", "implant", "--quiet", "--out", out],
-                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                             env=dict(env, AQUEOUS_CACHE=cache))
+        cold = k % 2 == 0  # every other run builds its cache entry
+        cache = os.path.join(d, f"cache{k}")
+        if not cold:
+            shutil.copytree(os.path.join(d, "timing-cache"), cache)
+        sig = signal.SIGINT if k % 4 < 2 else signal.SIGTERM
+        at = rng.uniform(0.05, 0.95) * durations[0 if cold else 1]
+        p = start(k, cache)
         try:
             p.wait(timeout=at)
         except subprocess.TimeoutExpired:
@@ -299,14 +309,20 @@ def signals(aq, work, env, rng, n):
         err = p.communicate(timeout=120)[1]
         c.cases += 1
         stopped += p.returncode == 128 + sig
-        if p.returncode not in (0, 128 + sig):
-            c.fail(f"{k}: {sig.name} at {at:.1f} s: exit {p.returncode}: {err[-300:]!r}")
+        # a signal before main (the loader and the libraries' constructors take ~0.2 s) ends the
+        # process by the signal's default action: fine if it had not written anything yet
+        if p.returncode == -sig and not os.path.exists(os.path.join(d, f"t{k}")):
+            before_main += 1
+        elif p.returncode not in (0, 128 + sig):
+            c.fail(f"{k}: {sig.name} at {at:.2f} s: exit {p.returncode}: {err[-300:]!r}")
         elif p.returncode != 0 and len(lines(err)) != 1:
-            c.fail(f"{k}: {sig.name} at {at:.1f} s: {len(lines(err))} stderr lines")
+            c.fail(f"{k}: {sig.name} at {at:.2f} s: {len(lines(err))} stderr lines")
         left = temporaries(d)
         if left:
-            c.fail(f"{k}: {sig.name} at {at:.1f} s left {left[:3]}")
-    c.notes.append(f"{n} signals at uniform times in [0.3, 6] s, {stopped} stopped a run")
+            c.fail(f"{k}: {sig.name} at {at:.2f} s left {left[:3]}")
+    c.notes.append(f"{n} SIGINTs and SIGTERMs at uniform times within a run ({durations[0]:.1f} s with a cold "
+                   f"cache entry, {durations[1]:.1f} s warm): {stopped} stopped a run with one line, {before_main} came "
+                   f"before main (the default action, nothing written)")
     return c
 
 
