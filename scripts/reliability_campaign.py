@@ -309,7 +309,7 @@ def signals(aq, work, env, rng, n):
         err = p.communicate(timeout=120)[1]
         c.cases += 1
         stopped += p.returncode == 128 + sig
-        # a signal before main (the loader and the libraries' constructors take ~0.2 s) ends the
+        # a signal before main (the dynamic loader takes ~0.2 s over ~180 libraries) ends the
         # process by the signal's default action: fine if it had not written anything yet
         if p.returncode == -sig and not os.path.exists(os.path.join(d, f"t{k}")):
             before_main += 1
