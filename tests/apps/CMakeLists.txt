@@ -225,7 +225,17 @@ foreach(t timescale_negative injection_timescale implant_angle_turn dose_overflo
         end_time_overflow)
   set_tests_properties(app.bad.${t} PROPERTIES ENVIRONMENT ${TRANSPORT_ENV})
 endforeach()
-foreach(t query_timescale_negative explore_axis_twice explore_fractional_n explore_target_nan)
+# --info evaluates nothing: a query option beside it is refused, not ignored; a command-line
+# parse error is one line too; a key given twice with two values is refused
+add_test(NAME app.bad.query_info_with_route COMMAND ${EXPECT} 2 "excludes --info" "${SMOKE}/rel12/*" --
+         ${AQ} query --rom ${ROM} --route implant --info --out ${SMOKE}/rel12)
+add_test(NAME app.bad.parse_error_one_line COMMAND ${EXPECT} 2 "(see 'aqueous query --help')" - --
+         ${AQ} query --rom ${ROM} --route implant --timescale-s abc)
+add_test(NAME app.bad.preset_given_twice COMMAND ${EXPECT} 2 "'mesh.preset' given twice" "${SMOKE}/rel13/*" --
+         ${AQ} query --rom ${ROM} --preset tiny --set mesh.preset=coarse --route implant --timescale-s 5e6
+         --location 10 --out ${SMOKE}/rel13)
+foreach(t query_timescale_negative explore_axis_twice explore_fractional_n explore_target_nan query_info_with_route
+        parse_error_one_line preset_given_twice)
   set_tests_properties(app.bad.${t} PROPERTIES DEPENDS app.train.tiny ENVIRONMENT ${TRANSPORT_ENV})
 endforeach()
 
