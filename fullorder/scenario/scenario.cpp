@@ -156,8 +156,6 @@ void flatten(const toml::value& table, const std::string& prefix, FlatMap& out) 
   }
 }
 
-std::string one_line(const std::string& text, std::size_t max_chars = 240) { return printable_line(text, max_chars); }
-
 /// Arrays and inline tables nested deeper than this are refused before parsing: the TOML
 /// parser recurses per level and a deep enough value overflows the stack. No scenario value
 /// nests more than two levels.
@@ -208,9 +206,9 @@ toml::value parse_file(const fs::path& path) {
     std::istringstream stream(text);
     return toml::parse(stream, path.string());
   } catch (const toml::syntax_error& e) {
-    throw InputError("scenario file '" + path.string() + "' is not valid TOML: " + one_line(e.what()));
+    throw InputError("scenario file '" + path.string() + "' is not valid TOML: " + printable_line(e.what()));
   } catch (const std::exception& e) {
-    throw InputError("cannot read scenario file '" + path.string() + "': " + one_line(e.what()));
+    throw InputError("cannot read scenario file '" + path.string() + "': " + printable_line(e.what()));
   }
 }
 
@@ -231,7 +229,7 @@ void read_chain(const fs::path& path, FlatMap& flat, std::vector<std::string>& f
 }
 
 toml::value parse_override_value(const std::string& text) {
-  check_nesting(text, "--set value '" + one_line(text, 60) + "'");
+  check_nesting(text, "--set value '" + printable_line(text, 60) + "'");
   try {
     std::istringstream in("v = " + text);
     const toml::value t = toml::parse(in, "--set");
@@ -273,7 +271,7 @@ public:
     const double x = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
     const KeySpec* s = find_spec(key);
     auto bad = [&](const char* what) {
-      return InputError("scenario key '" + std::string(key) + "' = " + one_line(show(v), 80) + ": expected " + what);
+      return InputError("scenario key '" + std::string(key) + "' = " + printable_line(show(v), 80) + ": expected " + what);
     };
     if (!std::isfinite(x)) throw bad("a finite number");
     if (s->range == Range::Positive && !(x > 0)) throw bad("a positive number");
@@ -290,7 +288,7 @@ private:
     if (it == flat_.end()) throw InputError("scenario is missing key '" + std::string(key) + "' (" + kind_name(kind) + ")");
     const toml::value& v = it->second;
     if (!has_kind(v, kind))
-      throw InputError("scenario key '" + std::string(key) + "' = " + one_line(show(v), 80) + ": expected " + kind_name(kind));
+      throw InputError("scenario key '" + std::string(key) + "' = " + printable_line(show(v), 80) + ": expected " + kind_name(kind));
     return v;
   }
   const FlatMap& flat_;
@@ -380,7 +378,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   try {
     return load_unescaped(path, overrides);
   } catch (const InputError& e) {  // every message echoes values: one printable line, whatever they hold
-    throw InputError(one_line(e.what(), 600));
+    throw InputError(printable_line(e.what(), 600));
   }
 }
 
@@ -397,7 +395,7 @@ Scenario load_unescaped(const std::string& path, const std::vector<std::string>&
     // the files' values are checked before the overrides replace them: a wrong type in a
     // file is an error even where --set or --preset gives the key
     if (!has_kind(kv.second, spec->kind))
-      throw InputError("scenario key '" + kv.first + "' = " + one_line(show(kv.second), 80) + " in '" +
+      throw InputError("scenario key '" + kv.first + "' = " + printable_line(show(kv.second), 80) + " in '" +
                        sc.files.back() + "': expected " + kind_name(spec->kind));
   }
 
@@ -414,13 +412,13 @@ Scenario load_unescaped(const std::string& path, const std::vector<std::string>&
     // text key takes the text as written (--set mesh.preset=3 is the preset named "3")
     if (spec->kind == Kind::Text && !value.is_string()) value = toml::value(o.substr(eq + 1));
     if (!has_kind(value, spec->kind))
-      throw InputError("--set " + key + "=" + one_line(o.substr(eq + 1), 80) + ": expected " + kind_name(spec->kind));
+      throw InputError("--set " + key + "=" + printable_line(o.substr(eq + 1), 80) + ": expected " + kind_name(spec->kind));
     // one key given twice with different values (--set twice, or --set mesh.preset and
     // --preset) is a mistake either way: neither is taken silently
     const auto [seen, first] = given.emplace(key, show(value));
     if (!first && seen->second != show(value))
-      throw InputError("scenario key '" + key + "' given twice, as " + one_line(seen->second, 60) + " and " +
-                       one_line(show(value), 60) + " (--set, --preset): give it once");
+      throw InputError("scenario key '" + key + "' given twice, as " + printable_line(seen->second, 60) + " and " +
+                       printable_line(show(value), 60) + " (--set, --preset): give it once");
     flat[key] = std::move(value);
   }
   for (const auto& [k, v] : flat) sc.raw[k] = show(v);
