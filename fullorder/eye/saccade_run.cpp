@@ -187,20 +187,18 @@ SaccadeRunResult run_saccade_step(const scenario::Scenario& sc, const MeshStep& 
     instant_labels.push_back("leg 2, peak omega");
     instant_labels.push_back("end of the saccade");
   }
+  instant_labels.push_back("end of the run (relaxed)");  // sampled when the run ends, after the saccade
   std::vector<double> instant_times;  // the step end at or after each instant
   write_velocity_planes(out.hdf5(), planes, locator, V, steady.velocity_m_s, "_steady");
   auto sample_instants = [&](bool done) {
-    while (instant_times.size() < instants.size() && solver.time_s() >= instants[instant_times.size()] - 1e-12) {
+    auto sample = [&]() {
       write_velocity_planes(out.hdf5(), planes, locator, V, solver.velocity(), "_t" + std::to_string(instant_times.size()));
       instant_times.push_back(solver.time_s());
-    }
-    if (done) {
-      write_velocity_planes(out.hdf5(), planes, locator, V, solver.velocity(), "_t" + std::to_string(instant_times.size()));
-      instant_times.push_back(solver.time_s());
-      instant_labels.resize(instant_times.size() - 1);
-      instant_labels.push_back("end of the run (relaxed)");
-    }
+    };
+    while (instant_times.size() < instants.size() && solver.time_s() >= instants[instant_times.size()] - 1e-12) sample();
+    if (done) sample();
   };
+
 
   std::vector<physics::WallShear> steady_wss;
   for (const auto& w : wss) steady_wss.push_back(w.evaluate(steady.velocity_m_s));
