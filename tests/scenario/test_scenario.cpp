@@ -3,6 +3,8 @@
 #include "aqueous/common/error.hpp"
 #include "aqueous/scenario/scenario.hpp"
 
+#include "printable_check.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 using aqueous::InputError;
 using aqueous::scenario::load_scenario;
 using aqueous::scenario::resolve_scenario_path;
+using aqueous::test::printable_one_line;
 
 namespace {
 
@@ -132,22 +135,6 @@ TEST(Scenario, PostureAsGravityVector) {
   m = message_of([&] { load_scenario(resolve_scenario_path("paper"), {"fluid.posture=\"1,2\""}); });
   EXPECT_NE(m.find("fluid.posture"), std::string::npos) << m;
 }
-
-namespace {
-/// One line without control bytes, in well-formed UTF-8 (a loose check: lead byte and
-/// continuation bytes; common/printable.hpp has the strict one).
-bool printable_one_line(const std::string& m) {
-  for (std::size_t i = 0; i < m.size();) {
-    const unsigned char c = static_cast<unsigned char>(m[i]);
-    const std::size_t n = c < 0x80 ? 1 : c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
-    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7f)) || i + n > m.size()) return false;
-    for (std::size_t k = 1; k < n; ++k)
-      if ((static_cast<unsigned char>(m[i + k]) & 0xc0) != 0x80) return false;
-    i += n;
-  }
-  return true;
-}
-}  // namespace
 
 TEST(Scenario, DeepNestingIsRefusedBeforeParsing) {
   // the TOML parser recurses per level: 10,000 nested arrays or 20,000 nested inline tables

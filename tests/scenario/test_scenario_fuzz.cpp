@@ -6,6 +6,8 @@
 #include "aqueous/common/error.hpp"
 #include "aqueous/scenario/scenario.hpp"
 
+#include "printable_check.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -28,18 +30,9 @@ std::string read_file(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// One line without control bytes, in well-formed UTF-8 (a loose check: lead byte and
-/// continuation bytes; common/printable.hpp has the strict one).
+/// A loader message: one printable line (printable_check.hpp), not empty, at most 1000 bytes.
 bool printable_one_line(const std::string& m) {
-  for (std::size_t i = 0; i < m.size();) {
-    const unsigned char c = static_cast<unsigned char>(m[i]);
-    const std::size_t n = c < 0x80 ? 1 : c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
-    if (n == 0 || (n == 1 && (c < 0x20 || c == 0x7f)) || i + n > m.size()) return false;
-    for (std::size_t k = 1; k < n; ++k)
-      if ((static_cast<unsigned char>(m[i + k]) & 0xc0) != 0x80) return false;
-    i += n;
-  }
-  return !m.empty() && m.size() <= 1000;
+  return aqueous::test::printable_one_line(m) && !m.empty() && m.size() <= 1000;
 }
 
 /// Pieces that reach the parser's and the loader's corners.
