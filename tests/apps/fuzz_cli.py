@@ -61,7 +61,8 @@ def corpus(rom, out):
 
 
 def options_of(command):
-    """The options a command's --help lists (inserted with hostile values by the mutator)."""
+    """Options of the command that take a value or are flags (inserted with hostile values by the
+    mutator); a hand-kept subset of what its --help lists."""
     return {
         "query": ["--rom", "--route", "--timescale-s", "--location", "--out", "--set", "--config", "--preset",
                   "--enrichment-vectors", "--fields", "--info", "--enrich-field", "--outputs-only"],
@@ -183,7 +184,7 @@ def main():
             problem = f"exit 2 with {len(lines)} stderr lines"
         elif not clean_text(err):
             problem = "raw control bytes or malformed UTF-8 on stderr"
-        left = [os.path.join(d, f) for d, _, files in os.walk(a.work) for f in files + _ if ".tmp-" in f]
+        left = [os.path.join(d, f) for d, dirs, files in os.walk(a.work) for f in files + dirs if ".tmp-" in f]
         if left:
             problem = (problem + "; " if problem else "") + f"temporaries left: {left[:3]}"
         if a.log:
