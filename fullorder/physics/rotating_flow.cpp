@@ -156,6 +156,11 @@ RotatingStepReport RotatingFlowSolver::step(double dt) {
   const Eigen::Vector3d g = gravity_at(t1);
   for (int i = 0; i < 3; ++i)
     if (g(i) != 0.0) base += g(i) * buoyancy_unit_load_[i];  // Boussinesq with the rotated g
+  if (options_.body_force_N_m3) {
+    FlowForcing extra;
+    extra.body_force_N_m3 = [&f = options_.body_force_N_m3, t1](const Eigen::Vector3d& x) { return f(x, t1); };
+    base += problem.load_vector(extra);
+  }
   if (options_.convection)                                  // explicit, minus the steady flow's own
     base -= convection_load(*velocity_space_, u_star, rho) - steady_convection_;
   const bool implicit_coriolis = options_.coriolis == CoriolisTreatment::implicit && s.omega_rad_s != 0.0;

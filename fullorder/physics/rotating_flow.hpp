@@ -85,6 +85,9 @@ struct RotatingFlowOptions {
   bool convection = true;               ///< the (u.grad) u term (explicit, extrapolated)
   bool centrifugal_in_pressure = true;  ///< see the file comment
   FlowSolverOptions solver;             ///< of each Stokes-Brinkman factorisation
+  /// An extra body force f(x, t) [N/m^3] on the right-hand side of eq. (8), taken at each
+  /// step's new time like the Euler force. The eye has none; manufactured solutions need it.
+  std::function<Eigen::Vector3d(const Eigen::Vector3d& x_m, double t_s)> body_force_N_m3;
 };
 
 /// The steady state the run starts from and returns to.

@@ -19,5 +19,6 @@ aqueous_add_test(tests_transport
 # fidelity checks: heat advection (+ GMRES), fixed-point Navier-Stokes
 aqueous_add_test(tests_flow_fidelity test_heat_advection.cpp test_navier_stokes_fixed_point.cpp)
 # saccades: quintic kinematics, wall shear stress, rotating-frame transient flow (temporal order,
-# the spin-up of a fluid-filled sphere against its exact solution)
-aqueous_add_test(tests_saccade test_saccade.cpp test_rotating_sphere.cpp)
+# the spin-up of a fluid-filled sphere against its exact solution and against the inertial frame,
+# a manufactured Stokes-Coriolis solution)
+aqueous_add_test(tests_saccade test_saccade.cpp test_rotating_sphere.cpp test_rotating_frames.cpp)

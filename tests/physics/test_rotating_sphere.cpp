@@ -13,12 +13,11 @@
 // driven by the Euler force -rho Omega' e x r. Omega0 is small (Coriolis 2 Omega x w is a
 // relative 2 Omega0 / sigma ~ 1e-5 of the driving), so the linear solution is the reference.
 //
-// The sphere is a box mesh mapped onto the ball (straight-sided tetrahedra: the boundary is
-// a polyhedron, an O(h^2) geometry error).
+// The sphere is a box mesh mapped onto the ball (ball_mesh.hpp).
 #include "aqueous/fem/fe_space.hpp"
 #include "aqueous/fem/norms.hpp"
-#include "aqueous/mesh/box_mesh.hpp"
 #include "aqueous/physics/rotating_flow.hpp"
+#include "ball_mesh.hpp"
 
 #include <gtest/gtest.h>
 
@@ -95,25 +94,13 @@ private:
   std::vector<double> lambda_, c_;
 };
 
-/// The cube [-1, 1]^3 mapped onto the ball of radius a (each face onto the sphere).
-mesh::Mesh ball_mesh(int n) {
-  mesh::Mesh m = mesh::box_mesh({-1, -1, -1}, {1, 1, 1}, n, n, n);
-  for (auto& v : m.vertices) {
-    const double x = v.x(), y = v.y(), z = v.z();
-    v = kRadius * Eigen::Vector3d(x * std::sqrt(1 - y * y / 2 - z * z / 2 + y * y * z * z / 3),
-                                  y * std::sqrt(1 - z * z / 2 - x * x / 2 + z * z * x * x / 3),
-                                  z * std::sqrt(1 - x * x / 2 - y * y / 2 + x * x * y * y / 3));
-  }
-  return m;
-}
-
 struct SphereRun {
   double relative_l2_error = 0.0;  ///< ||w_h - w|| / ||w|| at t_end
   Eigen::VectorXd velocity;
 };
 
 SphereRun run_sphere(int n, int steps, double t_end_s, const SphereSpinUp& exact) {
-  const mesh::Mesh mesh = ball_mesh(n);
+  const mesh::Mesh mesh = test::ball_mesh(n, kRadius);
   const fem::FESpace V(mesh, 2), P(mesh, 1);
   FlowParams water;
   water.viscosity_Pa_s = 7e-4;
