@@ -194,11 +194,13 @@ ResidualForm::ResidualForm(const EstimatorData& data, const Eigen::VectorXd& the
   std::vector<Eigen::Index> keep;
   for (Eigen::Index j = 0; j < eig.eigenvalues().size(); ++j)
     if (eig.eigenvalues()(j) > 1e-15 * lmax) keep.push_back(j);
-  Lt_.resize(static_cast<Eigen::Index>(keep.size()), Pz.rows());
+  Eigen::MatrixXd Lt(static_cast<Eigen::Index>(keep.size()), Pz.rows());
   for (std::size_t j = 0; j < keep.size(); ++j)
-    Lt_.row(static_cast<Eigen::Index>(j)) =
+    Lt.row(static_cast<Eigen::Index>(j)) =
         eig.eigenvectors().col(keep[j]).transpose() * std::sqrt(eig.eigenvalues()(keep[j]));
-  Lt_column_norms_ = Lt_.colwise().norm().transpose();
+  Lt_column_norms_ = Lt.colwise().norm().transpose();
+  // only norms ||L^T zeta|| are needed: the triangular factor gives them with half the flops
+  Lt_factor_ = triangular_factor(Lt);
   if (Ns > 0) {
     const Eigen::MatrixXd Beta = Mr_inv * source_reduced;  // r x Ns
     F_ = (GE1.topRows(Ns) - Beta.transpose() * GE1.middleRows(m0, r)) * map;
@@ -212,7 +214,7 @@ Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::Ve
                                     double truncation) const {
   const Eigen::Index N = zeta.cols();
   // r = r_kept + r_dropped with ||r_dropped|| <= tail (modal_truncation.hpp): ||r|| <= ||r_kept|| + tail
-  const TruncatedProduct LZ = truncated_product(Lt_, Lt_column_norms_, zeta, truncation);
+  const TruncatedNorms LZ = truncated_norms(Lt_factor_, Lt_column_norms_, zeta, truncation);
   Eigen::VectorXd out(N);
   double sigma = 0.0;
   Eigen::VectorXd f;
@@ -221,7 +223,7 @@ Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::Ve
     f = F_.transpose() * l;
   }
   for (Eigen::Index n = 0; n < N; ++n) {
-    double s = LZ.value.col(n).squaredNorm();
+    double s = LZ.squared_norm(n);
     const Eigen::Index k = LZ.prefix(n);
     if (f.size() > 0) s += km(n) * (km(n) * sigma + 2.0 * f.head(k).dot(zeta.col(n).head(k)));
     out(n) = std::sqrt(std::max(0.0, s)) + LZ.tail(n);

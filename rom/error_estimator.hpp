@@ -120,8 +120,8 @@ public:
                         double truncation = 1e-8) const;
 
 private:
-  Eigen::MatrixXd Lt_;               ///< L^T with E1^T G E1 in zeta coordinates = L L^T (numerical rank)
-  Eigen::VectorXd Lt_column_norms_;  ///< ||L^T e_i||
+  Eigen::MatrixXd Lt_factor_;        ///< R of L^T = Q R (triangular_factor), E1^T G E1 in zeta coordinates = L L^T
+  Eigen::VectorXd Lt_column_norms_;  ///< ||L^T e_i|| = ||R e_i||
   Eigen::MatrixXd F_;  ///< N_s x r
   Eigen::MatrixXd S_;  ///< N_s x N_s
 };

@@ -32,16 +32,26 @@ A missing optional input prints one "figures: skip ..." line; nothing else is sk
 import csv
 import json
 import os
+import signal
 import sys
 
-import h5py
-import matplotlib
+if __name__ == "__main__" and "--wait" in sys.argv[1:2]:
+    # started ahead by a command that handles Ctrl-C itself: end quietly, no traceback
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.colors  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
+
+
+def h5open(path):
+    """An HDF5 file for reading; h5py is imported here, so figures that need no HDF5 (explore) start faster."""
+    import h5py
+    return h5py.File(path, "r")
 
 
 def plane(h5, name, field):
@@ -73,7 +83,7 @@ def midplane_figure(out_dir, fig_dir, stem, draw, title, png_name):
     if not os.path.exists(path):
         return None
     summary = json.load(open(os.path.join(out_dir, f"{stem}_summary.json")))
-    with h5py.File(path, "r") as h5:
+    with h5open(path) as h5:
         names = [n for n in ("mid_sagittal", "horizontal") if n in h5.get("planes", {})]
         fig, axes = plt.subplots(len(names), 1, figsize=(8, 3.2 * len(names)), constrained_layout=True)
         for ax, name in zip(np.atleast_1d(axes), names):
@@ -243,7 +253,7 @@ def transport_planes_figure(run_dir, fig_dir, s):
     path = os.path.join(run_dir, "transport.h5")
     if not os.path.exists(path):
         return skip(f"transport_{s['route']}_planes.png", path)
-    with h5py.File(path, "r") as h5:
+    with h5open(path) as h5:
         rows = [(k, concentration_planes(h5, k)) for k in ("mid_sagittal", "horizontal")]
     rows = [(k, p) for k, p in rows if p]
     if not rows:
@@ -475,7 +485,7 @@ def routes_planes_figure(cmp_dir, fig_dir, summaries):
         path = os.path.join(cmp_dir, r, "transport.h5")
         if not os.path.exists(path):
             return skip("routes_planes.png", path)
-        with h5py.File(path, "r") as h5:
+        with h5open(path) as h5:
             rows.append((r, concentration_planes(h5, "mid_sagittal")))
     n_t = max(len(p) for _, p in rows)
     if n_t == 0:
@@ -602,7 +612,7 @@ def particle_trajectories_figure(run_dir, fig_dir):
     AC residence-time scale, the same for every route), coloured by speed, seen from the front (x-y, along the optical axis) and from the side (x-z)."""
     from matplotlib.collections import LineCollection
     s = json.load(open(os.path.join(run_dir, "particle_summary.json")))
-    with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as h5:
+    with h5open(os.path.join(run_dir, "particles.h5")) as h5:
         if "trajectories" not in h5:
             return skip("particle trajectories", os.path.join(run_dir, "particles.h5:/trajectories"))
         xyz = h5["trajectories/positions"][...] * 1e3  # [n, K, 3] mm
@@ -654,7 +664,7 @@ def saccade_figure(out_dir, fig_dir):
     h5_path = os.path.join(out_dir, "saccade.h5")
     panels = []  # (plane, suffix, title)
     if os.path.exists(h5_path):
-        with h5py.File(h5_path, "r") as h5:
+        with h5open(h5_path) as h5:
             if "planes" in h5 and "instant_times_s" in h5["planes"]:
                 name = "horizontal" if s["axis"] == "vertical" else "mid_sagittal"
                 times = h5["planes"]["instant_times_s"][...]
@@ -689,7 +699,7 @@ def saccade_figure(out_dir, fig_dir):
     ax.set_ylabel("perturbation KE [J]")
     ax.set_xlabel("t [ms]")
     if panels:
-        with h5py.File(h5_path, "r") as h5:
+        with h5open(h5_path) as h5:
             for k, (name, suffix, title) in enumerate(panels):
                 ax = fig.add_subplot(grid[1 + k // 3, k % 3])
                 u, v, speed = plane(h5, name, "speed_um_s" + suffix)
@@ -749,7 +759,7 @@ def saccade_transport_figure(out_dir, fig_dir):
     ax.set_xlabel("t [ms]")
     ax.set_ylabel("CV of the AC quadrant means")
     ax.legend(fontsize=8)
-    with h5py.File(path, "r") as h5:
+    with h5open(path) as h5:
         u, v, steady = plane(h5, "mid_sagittal", "concentration_steady_ng_ml")
         _, _, saccade = plane(h5, "mid_sagittal", "concentration_saccade_ng_ml")
         _, _, diff = plane(h5, "mid_sagittal", "concentration_difference_ng_ml")
@@ -803,7 +813,7 @@ def particle_cv_figure(out_dir, fig_dir, runs, name, dissolved_dirs=None, compar
             break
     for route, d in runs.items():
         s = json.load(open(os.path.join(d, "particle_summary.json")))
-        with h5py.File(os.path.join(d, "particles.h5"), "r") as h5:
+        with h5open(os.path.join(d, "particles.h5")) as h5:
             m = h5["metrics"][...]
         t, cv, se, in_ac = m[:, 1], m[:, 10], m[:, 11], m[:, 6:10].sum(axis=1) > 0
         colour = ROUTE_COLOURS.get(route)
@@ -900,7 +910,7 @@ def fig2_flow(out_dir, fig_dir):
             ax.set_title(f"{posture}: not run")
             continue
         s = json.load(open(os.path.join(out_dir, "flow", posture, "flow_summary.json")))
-        with h5py.File(path, "r") as h5:
+        with h5open(path) as h5:
             cs, label = draw_flow(ax, h5, "mid_sagittal")
         ax.set_aspect("equal")
         ax.set_xlabel(PLANE_LABELS["mid_sagittal"][0])
@@ -1024,8 +1034,14 @@ def reproduce_figures(out_dir, fig_dir):
 
 
 def main(argv):
+    # --wait: started ahead of the data (aqueous explore), with the libraries loaded, draw
+    # once "draw" arrives on stdin; anything else, or the end of input, ends without drawing
+    if len(argv) == 3 and argv[1] == "--wait":
+        if sys.stdin.readline().strip() != "draw":
+            return 0
+        argv = [argv[0], argv[2]]
     if len(argv) != 2:
-        print("usage: figures.py OUT_DIR", file=sys.stderr)
+        print("usage: figures.py [--wait] OUT_DIR", file=sys.stderr)
         return 2
     out_dir = argv[1]
     if not os.path.isdir(out_dir):

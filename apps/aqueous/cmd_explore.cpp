@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace aqueous::app {
 
@@ -47,6 +48,8 @@ Command add_explore_command(CLI::App& root) {
             for (const auto& w : rom::check_eye_inputs(model.trained_eye_inputs, sc, rom::given_keys(opts->overrides, opts->preset)))
               std::fprintf(stderr, "aqueous explore: warning: %s\n", w.c_str());
             io::ensure_output_dir(opts->out_dir);
+            std::optional<FigureProcess> figures;  // loads matplotlib while the points are computed
+            if (!*no_figures) figures.emplace(opts->out_dir, "explore");
             const rom::ExploreResult ex =
                 rom::explore_grid(sc, model, route, axes, {.target_ng_ml = *target, .outputs_only = *outputs_only});
             rom::write_explore_files(ex, model, route, *rom_path, *target, std::filesystem::path(opts->out_dir));
@@ -55,7 +58,7 @@ Command add_explore_command(CLI::App& root) {
                         route_name->c_str(), n_points, ex.wall_s, ex.wall_s / n_points * 1e3 * ex.threads, ex.threads,
                         ex.points_with_warnings, ex.points_invalid);
             std::printf("  wrote %s/explore.csv and explore.json\n", opts->out_dir.c_str());
-            if (!*no_figures) draw_figures(opts->out_dir, "explore");
+            if (figures) figures->draw();
             return 0;
           }};
 }

@@ -22,3 +22,25 @@ if(AQUEOUS_WITH_PETSC)
 else()
   set_source_files_properties(krylov_solver.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES COMPILE_DEFINITIONS AQUEOUS_HAVE_PETSC=0)
 endif()
+# dense products of the reduced models' online phase; the x86-64-v3 build of them is a shared
+# library of its own, chosen at run time (dense_kernels.hpp says why it is kept apart)
+target_sources(aqueous_fullorder PRIVATE
+  dense_kernels.cpp
+)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=x86-64-v3 AQUEOUS_COMPILER_HAS_X86_64_V3)
+if(AQUEOUS_COMPILER_HAS_X86_64_V3)
+  add_library(aqueous_kernels_v3 SHARED dense_kernels_v3.cpp)
+  target_include_directories(aqueous_kernels_v3 PRIVATE ${AQUEOUS_BUILD_INCLUDE_DIR})
+  target_compile_options(aqueous_kernels_v3 PRIVATE -march=x86-64-v3 -ffp-contract=off)
+  set_target_properties(aqueous_kernels_v3 PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                                                      EXPORT_NAME kernels_v3)
+  target_link_options(aqueous_kernels_v3 PRIVATE -Wl,-Bsymbolic -Wl,--no-undefined)
+  target_link_libraries(aqueous_kernels_v3 PRIVATE Eigen3::Eigen)
+  target_link_libraries(aqueous_fullorder PRIVATE aqueous_kernels_v3)
+  set_source_files_properties(dense_kernels.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES
+    COMPILE_DEFINITIONS AQUEOUS_HAVE_V3_KERNELS=1)
+else()
+  set_source_files_properties(dense_kernels.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES
+    COMPILE_DEFINITIONS AQUEOUS_HAVE_V3_KERNELS=0)
+endif()

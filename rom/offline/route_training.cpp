@@ -58,7 +58,7 @@ RouteModel build_route_model(Route route, const Eigen::MatrixXd& basis, const Fu
   switch (route) {
     case Route::injection:
       if (!(sources.injection_radius_m > 0.0)) throw InputError("injection: radius must be positive");
-      m.injection = InjectionModel{.radius_m = sources.injection_radius_m};
+      m.injection.emplace().radius_m = sources.injection_radius_m;
       m.source_reduced.resize(m.rank(), 0);
       break;
     case Route::lens:

@@ -2,6 +2,7 @@
 #include "aqueous/rom/online/lti_solver.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/rom/online/modal_truncation.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -31,6 +32,7 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
   B_ = mass_inverse_ * stiffness_;
   map_ = Eigen::MatrixXd::Identity(r, r);
   map_column_norms_ = Eigen::VectorXd::Ones(r);
+  map_factor_ = map_;
 
   Eigen::EigenSolver<Eigen::MatrixXd> es(B_, true);
   if (es.info() != Eigen::Success) return;  // fallback path
@@ -83,6 +85,7 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
   }
   map_ = VR;
   map_column_norms_ = map_.colwise().norm().transpose();
+  map_factor_ = triangular_factor(map_);
   modal_ = true;
 }
 
@@ -121,32 +124,37 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
   std::vector<std::vector<double>> ekt(releases.size(), std::vector<double>(N));
   for (std::size_t k = 0; k < releases.size(); ++k)
     for (std::size_t n = 0; n < N; ++n) ekt[k][n] = std::exp(-releases[k].rate_1_s * times[n]);
-  for (std::size_t m = 0; m < rep_.size(); ++m) {
-    const int j = rep_[m];
-    const cd lam = lambda_(j);
-    const int c = rep_column_[m];
-    std::vector<cd> inv_hk(releases.size());
-    for (std::size_t k = 0; k < releases.size(); ++k)
-      inv_hk[k] = lam == releases[k].rate_1_s ? cd(0.0) : 1.0 / (lam - releases[k].rate_1_s);
-    const cd step = std::exp(-lam * h);
-    cd decay = std::exp(-lam * times.front());
-    for (std::size_t n = 0; n < N; ++n) {
-      const double t = times[n];
-      if (n > 0) decay = uniform ? decay * step : std::exp(-lam * t);
-      cd z = decay * z0(static_cast<Eigen::Index>(m));
-      for (std::size_t k = 0; k < releases.size(); ++k) {
+  // time outermost, so each output time's column of zeta is written in order; every mode sees
+  // the same operations in the same order as mode by mode
+  const std::size_t M = rep_.size(), K = releases.size();
+  std::vector<cd> lam(M), step(M), decay(M), inv_hk(M * K);
+  for (std::size_t m = 0; m < M; ++m) {
+    lam[m] = lambda_(rep_[m]);
+    for (std::size_t k = 0; k < K; ++k)
+      inv_hk[m * K + k] = lam[m] == releases[k].rate_1_s ? cd(0.0) : 1.0 / (lam[m] - releases[k].rate_1_s);
+    step[m] = std::exp(-lam[m] * h);
+    decay[m] = std::exp(-lam[m] * times.front());
+  }
+  for (std::size_t n = 0; n < N; ++n) {
+    const double t = times[n];
+    double* column = zeta.col(static_cast<Eigen::Index>(n)).data();
+    for (std::size_t m = 0; m < M; ++m) {
+      if (n > 0) decay[m] = uniform ? decay[m] * step[m] : std::exp(-lam[m] * t);
+      cd z = decay[m] * z0(static_cast<Eigen::Index>(m));
+      for (std::size_t k = 0; k < K; ++k) {
         const double kr = releases[k].rate_1_s;
-        const cd hk = lam - kr;
+        const cd hk = lam[m] - kr;
         const cd x = hk * t;
         // E(lambda, k, t) = (e^{-kt} - e^{-lambda t}) / (lambda - k), series near resonance
         const double e = ekt[k][n];
         const cd E = std::norm(x) < 1e-6 ?  // |x| < 1e-3 without hypot
                                          t * e * (1.0 + x * (-0.5 + x * (1.0 / 6.0 + x * (-1.0 / 24.0 + x / 120.0))))
-                                        : (e - decay) * inv_hk[k];
+                                        : (e - decay[m]) * inv_hk[m * K + k];
         z += g[k](static_cast<Eigen::Index>(m)) * E;
       }
-      zeta(c, static_cast<Eigen::Index>(n)) = z.real();
-      if (rep_complex_[m]) zeta(c + 1, static_cast<Eigen::Index>(n)) = z.imag();
+      const int c = rep_column_[m];
+      column[c] = z.real();
+      if (rep_complex_[m]) column[c + 1] = z.imag();
     }
   }
   return zeta;

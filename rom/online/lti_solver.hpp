@@ -54,6 +54,8 @@ public:
   const Eigen::MatrixXd& coordinate_map() const { return map_; }
   /// ||V_R e_i||_2 per coordinate.
   const Eigen::VectorXd& coordinate_map_column_norms() const { return map_column_norms_; }
+  /// R of V_R = Q R (modal_truncation.hpp triangular_factor): ||a|| = ||R zeta|| at half the flops of a = V_R zeta.
+  const Eigen::MatrixXd& coordinate_map_factor() const { return map_factor_; }
   /// M_r^-1 A_r.
   const Eigen::MatrixXd& rate_matrix() const { return B_; }
 
@@ -88,6 +90,7 @@ private:
   Eigen::MatrixXd inverse_re_, inverse_im_;  ///< Re, Im of the representatives' rows of V^-1
   Eigen::MatrixXd map_;
   Eigen::VectorXd map_column_norms_;
+  Eigen::MatrixXd map_factor_;
 };
 
 }  // namespace aqueous::rom

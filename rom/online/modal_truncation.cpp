@@ -2,47 +2,106 @@
 #include "aqueous/rom/online/modal_truncation.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/la/dense_kernels.hpp"
+
+#include <Eigen/QR>
 
 #include <algorithm>
+#include <vector>
 
 namespace aqueous::rom {
+namespace {
 
-TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::VectorXd& column_norms,
-                                   const Eigen::MatrixXd& zeta, double tolerance) {
+/// Columns [n0, n1) that share one product with the leading k coordinates.
+struct Chunk {
+  Eigen::Index n0, n1, k;
+};
+
+/// The prefix and tail of every column and the chunks of consecutive columns that share a
+/// product (see truncated_product).
+std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eigen::MatrixXd& zeta, double tolerance,
+                                 Eigen::VectorXi& prefix, Eigen::VectorXd& tail) {
   const Eigen::Index r = zeta.rows(), N = zeta.cols();
-  if (P.cols() != r || column_norms.size() != r)
-    throw InputError("truncated product: P, its column norms and zeta differ in size");
+  if (column_norms.size() != r) throw InputError("truncated product: P, its column norms and zeta differ in size");
   if (!(tolerance >= 0.0)) throw InputError("truncated product: tolerance must be >= 0");
-  TruncatedProduct out;
-  out.value.resize(P.rows(), N);
-  out.tail.resize(N);
-  out.prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
+  tail.resize(N);
+  prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
   if (tolerance > 0.0) {
     for (Eigen::Index n = 0; n < N; ++n) {
-      const Eigen::VectorXd c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);
+      const auto c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||, not stored
       const double allowed = tolerance * c.sum();
       Eigen::Index k = r;
-      double tail = 0.0;
-      while (k > 0 && tail + c(k - 1) <= allowed) tail += c(--k);
-      out.prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
+      double dropped = 0.0;
+      while (k > 0 && dropped + c(k - 1) <= allowed) dropped += c(--k);
+      prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
     }
   }
   // chunks of consecutive columns under a non-increasing envelope of the prefixes (a decaying
   // trajectory's are nearly so), cut where it falls below 70 % of the chunk's first: few
   // chunks, so packing P.leftCols(k) for each costs little against the products
-  Eigen::VectorXi envelope = out.prefix;
+  Eigen::VectorXi envelope = prefix;
   for (Eigen::Index n = N - 2; n >= 0; --n) envelope(n) = std::max(envelope(n), envelope(n + 1));
+  std::vector<Chunk> chunks;
   for (Eigen::Index n0 = 0; n0 < N;) {
     const int k = envelope(n0);
     Eigen::Index n1 = n0 + 1;
     while (n1 < N && envelope(n1) >= 0.7 * k) ++n1;
     for (Eigen::Index n = n0; n < n1; ++n)  // the tail beyond the chunk's prefix (<= the column's own)
-      out.prefix(n) = k, out.tail(n) = zeta.col(n).tail(r - k).cwiseAbs().dot(column_norms.tail(r - k));
-    if (k > 0)
-      out.value.middleCols(n0, n1 - n0).noalias() = P.leftCols(k) * zeta.block(0, n0, k, n1 - n0);
-    else
-      out.value.middleCols(n0, n1 - n0).setZero();
+      prefix(n) = k, tail(n) = zeta.col(n).tail(r - k).cwiseAbs().dot(column_norms.tail(r - k));
+    chunks.push_back({n0, n1, k});
     n0 = n1;
+  }
+  return chunks;
+}
+
+}  // namespace
+
+TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::VectorXd& column_norms,
+                                   const Eigen::MatrixXd& zeta, double tolerance) {
+  if (P.cols() != zeta.rows()) throw InputError("truncated product: P, its column norms and zeta differ in size");
+  TruncatedProduct out;
+  out.value.resize(P.rows(), zeta.cols());
+  for (const Chunk& c : chunk_columns(column_norms, zeta, tolerance, out.prefix, out.tail)) {
+    auto block = out.value.middleCols(c.n0, c.n1 - c.n0);
+    if (c.k > 0)
+      la::dense_product(P.leftCols(c.k), zeta.block(0, c.n0, c.k, c.n1 - c.n0), block);
+    else
+      block.setZero();
+  }
+  return out;
+}
+
+Eigen::MatrixXd triangular_factor(const Eigen::MatrixXd& P) {
+  const Eigen::Index rows = std::min(P.rows(), P.cols());
+  if (rows == 0) return Eigen::MatrixXd(0, P.cols());
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(P);
+  return qr.matrixQR().topRows(rows).triangularView<Eigen::Upper>();
+}
+
+TruncatedNorms truncated_norms(const Eigen::MatrixXd& R, const Eigen::VectorXd& column_norms,
+                               const Eigen::MatrixXd& zeta, double tolerance) {
+  if (R.cols() != zeta.rows() || R.rows() > R.cols())
+    throw InputError("truncated norms: R must be the upper-trapezoidal factor of P, with zeta's rows as columns");
+  TruncatedNorms out;
+  out.squared_norm.resize(zeta.cols());
+  const Eigen::Index m = R.rows();
+  Eigen::MatrixXd v;
+  for (const Chunk& c : chunk_columns(column_norms, zeta, tolerance, out.prefix, out.tail)) {
+    const Eigen::Index w = c.n1 - c.n0;
+    if (c.k == 0 || m == 0) {
+      out.squared_norm.segment(c.n0, w).setZero();
+      continue;
+    }
+    // R_{:,<k} has nonzero rows < min(k, m): a triangular block, and a full one beside it if k > m
+    const Eigen::Index t = std::min(c.k, m);
+    v.resize(t, w);
+    la::upper_triangular_product(R.topLeftCorner(t, t), zeta.block(0, c.n0, t, w), v);
+    if (c.k > m) {
+      Eigen::MatrixXd beside(m, w);
+      la::dense_product(R.block(0, m, m, c.k - m), zeta.block(m, c.n0, c.k - m, w), beside);
+      v += beside;
+    }
+    for (Eigen::Index j = 0; j < w; ++j) out.squared_norm(c.n0 + j) = v.col(j).squaredNorm();
   }
   return out;
 }

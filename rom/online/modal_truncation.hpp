@@ -27,4 +27,21 @@ struct TruncatedProduct {
 TruncatedProduct truncated_product(const Eigen::MatrixXd& P, const Eigen::VectorXd& column_norms,
                                    const Eigen::MatrixXd& zeta, double tolerance);
 
+/// R with R^T R = P^T P, upper trapezoidal (min(m, r) x r), from the QR factorisation of P
+/// without pivoting (the coordinates keep their order): ||P z|| = ||R z|| for every z, also
+/// for every leading block of z, so the norms of a truncated product need only R, whose
+/// leading blocks are triangular: about half the flops of the product with P.
+Eigen::MatrixXd triangular_factor(const Eigen::MatrixXd& P);
+
+struct TruncatedNorms {
+  Eigen::VectorXd squared_norm;  ///< ||P_{:,<k_n} zeta_{<k_n,n}||^2 per column
+  Eigen::VectorXd tail;          ///< as TruncatedProduct::tail
+  Eigen::VectorXi prefix;        ///< as TruncatedProduct::prefix
+};
+
+/// The column norms of truncated_product(P, column_norms, zeta, tolerance) from
+/// R = triangular_factor(P): the same prefixes and tails, the squared norms equal to round-off.
+TruncatedNorms truncated_norms(const Eigen::MatrixXd& R, const Eigen::VectorXd& column_norms,
+                               const Eigen::MatrixXd& zeta, double tolerance);
+
 }  // namespace aqueous::rom

@@ -1,6 +1,7 @@
 // Online evaluation of a route's reduced model (see route_evaluator.hpp).
 #include "aqueous/rom/online/route_evaluator.hpp"
 
+#include "aqueous/la/dense_kernels.hpp"
 #include "aqueous/rom/online/modal_truncation.hpp"
 #include "aqueous/rom/storage/snapshot_store.hpp"
 
@@ -353,7 +354,8 @@ void trajectory_outputs(const RouteModel& m, const Flow& fc, const ReducedSource
   const std::vector<double>& t = q.times_s;
   const Eigen::Index N = static_cast<Eigen::Index>(t.size());
   res.times_s = t;
-  const Eigen::MatrixXd Y = fc.functionals * zeta;  // fluid and outputs
+  Eigen::MatrixXd Y(fc.functionals.rows(), zeta.cols());  // fluid and outputs
+  la::dense_product(fc.functionals, zeta, Y);
   res.fluid.resize(N);
   res.retention.resize(N);
   res.cleared.resize(N);
@@ -469,6 +471,23 @@ Eigen::MatrixXd field_states(const RouteModel& m, const Flow& fc, const Eigen::M
   return A;
 }
 
+/// ||a(t_n)||^2 of field_states without forming them (the field norm of a query that keeps no
+/// states): from the triangular factor of V_R, the same truncation, equal to round-off.
+Eigen::VectorXd field_state_squared_norms(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
+                                          const QueryResult& res) {
+  const LtiPropagator& p = *fc.propagator;
+  const auto norms = [&](const Eigen::MatrixXd& z) {
+    return truncated_norms(p.coordinate_map_factor(), p.coordinate_map_column_norms(), z, 1e-12).squared_norm;
+  };
+  const Eigen::Index N = zeta.cols();
+  if (res.enriched) return Eigen::VectorXd::Zero(N);  // the enriched solution has its own norms
+  if (!res.handover) return norms(zeta);
+  Eigen::VectorXd out(N);
+  out(0) = (p.coordinate_map() * zeta.col(0)).squaredNorm();
+  out.tail(N - 1) = norms(inj.zeta_handover);
+  return out;
+}
+
 /// The error estimates of the field (error_estimator.hpp), of retention, cleared mass, each
 /// output's mean and the CV.
 void estimate_errors(const RouteModel& m, const Flow& fc, const ReducedSource& src, const InjectionField& inj,
@@ -565,12 +584,18 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   // (the field norm only scales the field estimate: an outputs-only query skips it)
   if ((q.field && q.estimate && fc.has_residual) || q.keep_states) {
-    A = field_states(m, fc, zeta, inj, res);
+    Eigen::VectorXd a2;  // ||a(t_n)||^2
+    if (q.keep_states) {
+      A = field_states(m, fc, zeta, inj, res);
+      a2 = A.colwise().squaredNorm().transpose();
+    } else {
+      a2 = field_state_squared_norms(fc, zeta, inj, res);
+    }
     const std::vector<double> w = trapezoid(t);
     double norm2 = 0.0;
     for (Eigen::Index n = 0; n < N; ++n)
       norm2 += w[n] * (res.enriched ? inj.enriched.norm_squared(n)
-                                    : (n == 0 && res.exact_initial ? src.bolus.norm_squared : A.col(n).squaredNorm()));
+                                    : (n == 0 && res.exact_initial ? src.bolus.norm_squared : a2(n)));
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) estimate_errors(m, fc, src, inj, q, zeta, cv_index, res);

@@ -185,7 +185,7 @@ RouteModel read_route(const io::Hdf5Reader& in, Route route, int n) {
   m.pod.n_snapshots = static_cast<int>(in.attribute_int64(g, "n_snapshots"));
   m.pod.total_energy = in.attribute_double(g, "total_energy");
   m.pod.discarded_energy = in.attribute_double(g, "discarded_energy");
-  if (route == Route::injection) m.injection = InjectionModel{.radius_m = in.attribute_double(g, "injection_radius_m")};
+  if (route == Route::injection) m.injection.emplace().radius_m = in.attribute_double(g, "injection_radius_m");
   m.snapshot_files = split(in.attribute_string(g, "snapshot_files"), '\n');
   m.reference.form = advection_form_from_string(in.attribute_string(g, "reference_form"), in.path().string() + ": reference_form");
   m.reference.diffusivity_m2_s = in.attribute_double(g, "reference_diffusivity_m2_s");

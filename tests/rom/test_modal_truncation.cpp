@@ -56,5 +56,44 @@ TEST(RomModalTruncation, TailBoundsTheDroppedPartAndShrinksOnADecayingTrajectory
   EXPECT_THROW(rom::truncated_product(exact, norms, zeta, -1.0), InputError);
 }
 
+TEST(RomModalTruncation, NormsFromTheTriangularFactorEqualTheNormsOfTheProduct) {
+  const int r = 50;
+  std::mt19937 gen(11);
+  std::normal_distribution<double> g;
+  Eigen::MatrixXd S(r, r);
+  for (Eigen::Index i = 0; i < S.size(); ++i) S.data()[i] = g(gen);
+  const Eigen::MatrixXd T = Eigen::MatrixXd::Identity(r, r) + 0.05 * S;
+  Eigen::VectorXd rates(r);
+  for (int i = 0; i < r; ++i) rates(i) = 0.01 * std::pow(1e4, static_cast<double>((i * 17) % r) / (r - 1));
+  const rom::LtiPropagator prop(Eigen::MatrixXd::Identity(r, r), T * rates.asDiagonal() * T.inverse());
+  ASSERT_TRUE(prop.modal());
+  std::vector<double> times;
+  for (int n = 0; n < 30; ++n) times.push_back(0.08 * n * n);
+  const Eigen::MatrixXd zeta = prop.coordinates(Eigen::VectorXd::Ones(r), {}, times);
+  // tall, square and wide P: the factor is r x r, r x r and 20 x r (upper trapezoidal)
+  for (int m : {80, r, 20}) {
+    Eigen::MatrixXd P(m, r);
+    for (Eigen::Index i = 0; i < P.size(); ++i) P.data()[i] = g(gen);
+    const Eigen::VectorXd norms = P.colwise().norm().transpose();
+    const Eigen::MatrixXd R = rom::triangular_factor(P);
+    ASSERT_EQ(R.rows(), std::min(m, r));
+    EXPECT_LT((R.transpose() * R - P.transpose() * P).norm(), 1e-12 * (P.transpose() * P).norm()) << m;
+    EXPECT_EQ(R.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0) << m;
+    for (double tol : {0.0, 1e-12, 1e-6}) {
+      const rom::TruncatedProduct p = rom::truncated_product(P, norms, zeta, tol);
+      const rom::TruncatedNorms q = rom::truncated_norms(R, norms, zeta, tol);
+      EXPECT_EQ(q.prefix, p.prefix) << m << " " << tol;
+      EXPECT_EQ((q.tail - p.tail).cwiseAbs().maxCoeff(), 0.0) << m << " " << tol;
+      for (Eigen::Index n = 0; n < zeta.cols(); ++n) {
+        const double expected = p.value.col(n).squaredNorm();
+        EXPECT_NEAR(q.squared_norm(n), expected, 1e-12 * expected) << m << " " << tol << " column " << n;
+      }
+      if (tol == 1e-6) EXPECT_LT(q.prefix(29), r / 2) << m;  // truncation took place
+    }
+  }
+  EXPECT_THROW(rom::truncated_norms(Eigen::MatrixXd::Zero(3, r), Eigen::VectorXd::Ones(r - 1), zeta, 0.0), InputError);
+  EXPECT_THROW(rom::truncated_norms(Eigen::MatrixXd::Zero(r + 1, r), Eigen::VectorXd::Ones(r), zeta, 0.0), InputError);
+}
+
 }  // namespace
 }  // namespace aqueous
