@@ -5,6 +5,7 @@
 
 #include "aqueous/common/error.hpp"
 #include "aqueous/fem/point_locator.hpp"
+#include "aqueous/physics/transport_sources.hpp"
 #include "aqueous/rom/online/scenario_query.hpp"
 
 #include <algorithm>
@@ -22,21 +23,28 @@ double max_defined(const std::vector<double>& v) {
   return x;
 }
 
-/// A sample request of the route; injection points redrawn until inside the anterior chamber.
-eye::TransportRequest draw_sample(const std::string& route_name, const RouteModel& m, const FullOrderSetup& fo,
-                                  const fem::PointLocator& locator, std::mt19937_64& rng) {
-  const int ac = fo.eye.mesh().region_tag("anterior_chamber");
+}  // namespace
+
+eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& m, const mesh::Mesh& mesh,
+                                    const fem::PointLocator& locator, double injection_radius_m, std::mt19937_64& rng) {
+  const int ac = m.route == Route::injection ? mesh.region_tag("anterior_chamber") : -1;
+  const auto region_at = [&](const Eigen::Vector3d& x) {
+    const auto at = locator.locate(x, 1e-9);
+    return at ? mesh.cell_region[at->cell] : -1;
+  };
   for (int tries = 0;; ++tries) {
     if (tries > 10000) throw InputError("verify: no sample point found in the anterior chamber");
     eye::TransportRequest r = random_trained_request(route_name, m, rng);
     if (m.route != Route::injection) return r;
     const Eigen::Vector3d x = scenario::parse_point_mm(r.location, "--location");
-    const auto loc = locator.locate(x, 1e-9);
-    if (loc && fo.eye.mesh().cell_region[loc->cell] == ac) return r;
+    if (region_at(x) != ac) continue;
+    try {
+      physics::check_injection_point(region_at, ac, x, injection_radius_m, r.location);
+      return r;
+    } catch (const InputError&) {  // the bolus would reach out of the chamber: another point
+    }
   }
 }
-
-}  // namespace
 
 eye::TransportRequest random_trained_request(const std::string& route_name, const RouteModel& m, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -78,7 +86,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
     double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300;
     int n_under = 0;
     for (int k = 0; k < settings.samples; ++k) {
-      eye::TransportRequest r = draw_sample(route_name, m, fo, locator, rng);
+      eye::TransportRequest r = verify_sample(route_name, m, fo.eye.mesh(), locator, sc.transport.injection_radius_m, rng);
       r.write_snapshots = false;
       r.keep_states = true;
       Stopwatch full_clock;

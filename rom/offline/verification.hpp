@@ -10,6 +10,8 @@
 // without estimate and the outputs-only query.
 #include "aqueous/common/progress.hpp"
 #include "aqueous/eye/transport_run.hpp"
+#include "aqueous/fem/point_locator.hpp"
+#include "aqueous/mesh/mesh.hpp"
 #include "aqueous/rom/offline/full_order_setup.hpp"
 #include "aqueous/rom/storage/rom_file.hpp"
 #include "aqueous/rom/offline/route_training.hpp"
@@ -65,5 +67,12 @@ nlohmann::json write_verify_files(const VerifyReport& report, const std::string&
 /// (the caller rejects points outside the anterior chamber).
 eye::TransportRequest random_trained_request(const std::string& route_name, const RouteModel& model,
                                              std::mt19937_64& rng);
+
+/// A verification sample: random_trained_request, with injection points redrawn until the
+/// full order takes them (inside the mesh's "anterior_chamber", the bolus of radius
+/// injection_radius_m clear of its walls: physics::check_injection_point).
+/// @throws InputError if 10 000 draws find no such point
+eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& model, const mesh::Mesh& mesh,
+                                    const fem::PointLocator& locator, double injection_radius_m, std::mt19937_64& rng);
 
 }  // namespace aqueous::rom

@@ -8,6 +8,7 @@ aqueous_add_test(tests_rom
   test_output_adjoint.cpp
   test_bolus_transients.cpp
   test_modal_truncation.cpp
+  test_verify_sample.cpp
 )
 target_link_libraries(tests_rom PRIVATE aqueous_rom)
 # accuracy check on the tiny eye (~1 min; not in ctest): docs/rom.md
