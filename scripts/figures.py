@@ -1,8 +1,9 @@
 #!/usr/bin/python3
 """Figures of an aqueous output folder, drawn from its HDF5/CSV/JSON outputs.
 
-Usage: /usr/bin/python3 scripts/figures.py OUT_DIR
-Writes OUT_DIR/figures/*.png and prints their paths. One plotting route for the
+Usage: /usr/bin/python3 scripts/figures.py [--wait] OUT_DIR
+Writes OUT_DIR/figures/*.png and prints their paths. With --wait (a command that starts it
+ahead of its data) it loads its libraries, then draws once "draw" arrives on stdin. One plotting route for the
 whole project: Debian's matplotlib + h5py, reading only what the C++ code wrote
 (plus the literature table data/literature/shen2020_dog_aqueous_humour.csv).
 
@@ -35,8 +36,9 @@ import os
 import signal
 import sys
 
-if __name__ == "__main__" and "--wait" in sys.argv[1:2]:
+if __name__ == "__main__" and "--wait" in sys.argv[1:2] and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
     # started ahead by a command that handles Ctrl-C itself: end quietly, no traceback
+    # (an ignored SIGINT, as under nohup, stays ignored)
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 import matplotlib  # noqa: E402

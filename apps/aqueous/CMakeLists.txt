@@ -3,6 +3,7 @@
 add_executable(aqueous
   main.cpp
   common_options.cpp
+  figure_process.cpp
   child_process.cpp
   reports.cpp
   cmd_run.cpp

@@ -2,6 +2,7 @@
 // (rom/online/explore.hpp), each point with its outputs and estimated errors; CSV + heat maps.
 #include "aqueous/common/error.hpp"
 #include "common_options.hpp"
+#include "figure_process.hpp"
 #include "aqueous/io/atomic_file.hpp"
 #include "aqueous/io/json_output.hpp"
 #include "aqueous/rom/online/explore.hpp"

@@ -3,6 +3,7 @@
 #include "aqueous/common/error.hpp"
 #include "child_process.hpp"
 #include "common_options.hpp"
+#include "figure_process.hpp"
 #include "aqueous/reproduce/report.hpp"
 #include "aqueous/reproduce/study.hpp"
 

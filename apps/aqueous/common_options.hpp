@@ -15,8 +15,6 @@
 #include <string>
 #include <vector>
 
-#include <sys/types.h>
-
 namespace aqueous::app {
 
 struct ScenarioOptions {
@@ -51,32 +49,6 @@ std::shared_ptr<EnrichmentFlags> add_enrichment_options(CLI::App& cmd, const std
 
 /// "lo:hi" -> {lo, hi}. @throws InputError naming key.
 std::array<double, 2> parse_range(const std::string& text, const std::string& key);
-
-/// Draws the figures of an output folder (scripts/figures.py with Debian's /usr/bin/python3:
-/// the installed copy in <prefix>/share/aqueous/scripts, else the source tree's); a failure
-/// prints one line and is not an error of the command.
-void draw_figures(const std::string& out_dir, const std::string& command);
-
-/// scripts/figures.py started before its data exist (`figures.py --wait DIR`): Python and
-/// matplotlib load while the command computes, which is most of a figure's time for a short
-/// command. draw() lets it read DIR and waits for it; a process never told to draw (the
-/// command failed) ends without drawing when this object goes.
-class FigureProcess {
-public:
-  FigureProcess(std::string out_dir, std::string command);
-  ~FigureProcess();
-  FigureProcess(const FigureProcess&) = delete;
-  FigureProcess& operator=(const FigureProcess&) = delete;
-  /// Draws and waits; a failure prints one line and is not an error of the command.
-  void draw();
-
-private:
-  /// Closes the pipe (after "draw" if asked) and waits; true if the script drew and exited 0.
-  bool finish(bool draw);
-  std::string out_dir_, command_;
-  pid_t child_ = -1;
-  int to_child_ = -1;
-};
 
 /// A subcommand: its parser and what to run once parsed (returns exit code).
 struct Command {

@@ -27,8 +27,12 @@ endif()
 target_sources(aqueous_fullorder PRIVATE
   dense_kernels.cpp
 )
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-march=x86-64-v3 AQUEOUS_COMPILER_HAS_X86_64_V3)
+# the flag and the CPU test the run-time choice uses (GCC 12+, Clang 18+)
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS -march=x86-64-v3)
+check_cxx_source_compiles("int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
+                          AQUEOUS_COMPILER_HAS_X86_64_V3)
+unset(CMAKE_REQUIRED_FLAGS)
 if(AQUEOUS_COMPILER_HAS_X86_64_V3)
   add_library(aqueous_kernels_v3 SHARED dense_kernels_v3.cpp)
   target_include_directories(aqueous_kernels_v3 PRIVATE ${AQUEOUS_BUILD_INCLUDE_DIR})
@@ -38,9 +42,11 @@ if(AQUEOUS_COMPILER_HAS_X86_64_V3)
   target_link_options(aqueous_kernels_v3 PRIVATE -Wl,-Bsymbolic -Wl,--no-undefined)
   target_link_libraries(aqueous_kernels_v3 PRIVATE Eigen3::Eigen)
   target_link_libraries(aqueous_fullorder PRIVATE aqueous_kernels_v3)
-  set_source_files_properties(dense_kernels.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES
-    COMPILE_DEFINITIONS AQUEOUS_HAVE_V3_KERNELS=1)
+  set(AQUEOUS_HAVE_V3_KERNELS 1)
 else()
-  set_source_files_properties(dense_kernels.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES
-    COMPILE_DEFINITIONS AQUEOUS_HAVE_V3_KERNELS=0)
+  set(AQUEOUS_HAVE_V3_KERNELS 0)
 endif()
+# EIGEN_DONT_PARALLELIZE: the library is built with OpenMP, and the callers (explore, query_many)
+# run one query per thread already; an OpenMP team per product would oversubscribe the cores
+set_source_files_properties(dense_kernels.cpp TARGET_DIRECTORY aqueous_fullorder PROPERTIES
+  COMPILE_DEFINITIONS "AQUEOUS_HAVE_V3_KERNELS=${AQUEOUS_HAVE_V3_KERNELS};EIGEN_DONT_PARALLELIZE")

@@ -7,6 +7,7 @@
 #include "aqueous/la/dense_kernels_abi.hpp"
 #endif
 
+#include <limits>
 #include <string>
 
 namespace aqueous::la {
@@ -24,23 +25,37 @@ bool cpu_has_v3() {
 #endif
 }
 
-int index(Eigen::Index n) { return static_cast<int>(n); }
+/// The C interface's int; the reduced models' sizes are far below its range.
+int index(Eigen::Index n) {
+  if (n > std::numeric_limits<int>::max()) throw InputError("dense product: dimension " + std::to_string(n) + " exceeds int");
+  return static_cast<int>(n);
+}
 
-void check(bool ok, const char* what) {
-  if (!ok) throw InputError(std::string("dense product: ") + what);
+void check_product(Eigen::Index a_rows, Eigen::Index a_cols, Eigen::Index b_rows, Eigen::Index b_cols,
+                   Eigen::Index c_rows, Eigen::Index c_cols) {
+  if (a_cols != b_rows || c_rows != a_rows || c_cols != b_cols)
+    throw InputError("dense product: " + std::to_string(a_rows) + " x " + std::to_string(a_cols) + " times " +
+                     std::to_string(b_rows) + " x " + std::to_string(b_cols) + " into " + std::to_string(c_rows) +
+                     " x " + std::to_string(c_cols));
+}
+
+void check_triangular(Eigen::Index r_rows, Eigen::Index r_cols, Eigen::Index b_rows, Eigen::Index b_cols,
+                      Eigen::Index c_rows, Eigen::Index c_cols) {
+  if (r_rows != r_cols) throw InputError("triangular product: R is " + std::to_string(r_rows) + " x " + std::to_string(r_cols) + ", not square");
+  check_product(r_rows, r_cols, b_rows, b_cols, c_rows, c_cols);
 }
 
 }  // namespace
 
 void dense_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                             Eigen::Ref<Eigen::MatrixXd> C) {
-  check(A.cols() == B.rows() && C.rows() == A.rows() && C.cols() == B.cols(), "sizes differ");
+  check_product(A.rows(), A.cols(), B.rows(), B.cols(), C.rows(), C.cols());
   C.noalias() = A * B;
 }
 
 void upper_triangular_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& R,
                                        const Eigen::Ref<const Eigen::MatrixXd>& B, Eigen::Ref<Eigen::MatrixXd> C) {
-  check(R.rows() == R.cols() && R.cols() == B.rows() && C.rows() == R.rows() && C.cols() == B.cols(), "sizes differ");
+  check_triangular(R.rows(), R.cols(), B.rows(), B.cols(), C.rows(), C.cols());
   C.noalias() = R.triangularView<Eigen::Upper>() * B;
 }
 
@@ -48,7 +63,7 @@ void dense_product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<
                    Eigen::Ref<Eigen::MatrixXd> C) {
 #if AQUEOUS_HAVE_V3_KERNELS
   if (cpu_has_v3()) {
-    check(A.cols() == B.rows() && C.rows() == A.rows() && C.cols() == B.cols(), "sizes differ");
+    check_product(A.rows(), A.cols(), B.rows(), B.cols(), C.rows(), C.cols());
     if (C.size() == 0) return;
     if (A.cols() == 0) {
       C.setZero();
@@ -66,7 +81,7 @@ void upper_triangular_product(const Eigen::Ref<const Eigen::MatrixXd>& R, const 
                               Eigen::Ref<Eigen::MatrixXd> C) {
 #if AQUEOUS_HAVE_V3_KERNELS
   if (cpu_has_v3()) {
-    check(R.rows() == R.cols() && R.cols() == B.rows() && C.rows() == R.rows() && C.cols() == B.cols(), "sizes differ");
+    check_triangular(R.rows(), R.cols(), B.rows(), B.cols(), C.rows(), C.cols());
     if (C.size() == 0) return;
     aqueous_upper_triangular_product_v3(index(R.rows()), index(B.cols()), R.data(), index(R.outerStride()), B.data(),
                                         index(B.outerStride()), C.data(), index(C.outerStride()));
@@ -77,5 +92,7 @@ void upper_triangular_product(const Eigen::Ref<const Eigen::MatrixXd>& R, const 
 }
 
 const char* dense_kernel_isa() { return cpu_has_v3() ? "x86-64-v3" : "baseline"; }
+
+bool dense_kernels_v3_built() { return AQUEOUS_HAVE_V3_KERNELS != 0; }
 
 }  // namespace aqueous::la

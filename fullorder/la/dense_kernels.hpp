@@ -2,13 +2,13 @@
 // Dense products of the reduced models' online phase: C = A B and C = triu(R) B.
 //
 // They are most of a reduced-model query (the residual and field norms at every output
-// time, rom/online/modal_truncation.hpp), and Eigen runs them about 2.5 times faster with
-// AVX2 + FMA than with the SSE2 of the x86-64 baseline the rest of aqueous is built for. So
-// they exist twice: here for the baseline, and in a shared library of their own built for
-// x86-64-v3 (dense_kernels_v3.cpp), chosen at run time when the CPU has it. That library
-// keeps its Eigen instantiations to itself (hidden, bound locally): one program must not mix
-// Eigen code built for two instruction sets under one name, which is what building
-// everything for AVX2 would do with the Eigen inside libgmsh (it crashed Gmsh's meshing).
+// time, rom/online/modal_truncation.hpp), and Eigen runs them several times faster with
+// AVX2 + FMA than with the SSE2 of the x86-64 baseline the rest of aqueous is built for
+// (docs/solvers.md, "Dense kernels"). So they exist twice: here for the baseline, and in a
+// shared library of their own built for x86-64-v3 (dense_kernels_v3.cpp), chosen at run time
+// when the CPU has it. That library keeps its Eigen instantiations to itself (hidden, bound
+// locally): one program must not hold Eigen code for two instruction sets under one name,
+// and building everything for AVX2 would do that against the Eigen inside libgmsh.
 #include <Eigen/Core>
 
 namespace aqueous::la {
@@ -23,6 +23,8 @@ void upper_triangular_product(const Eigen::Ref<const Eigen::MatrixXd>& R, const 
 
 /// The instruction set the products run in on this machine: "x86-64-v3" (AVX2 + FMA) or "baseline".
 const char* dense_kernel_isa();
+/// True if this build has the x86-64-v3 library (the compiler could build it).
+bool dense_kernels_v3_built();
 
 /// The same products in the baseline build, whatever the CPU (tests compare the two).
 void dense_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

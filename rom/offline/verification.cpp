@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 namespace aqueous::rom {
 namespace {
@@ -32,18 +33,21 @@ eye::TransportRequest verify_sample(const std::string& route_name, const RouteMo
     const auto at = locator.locate(x, 1e-9);
     return at ? mesh.cell_region[at->cell] : -1;
   };
-  for (int tries = 0;; ++tries) {
-    if (tries > 10000) throw InputError("verify: no sample point found in the anterior chamber");
+  // the full order checks the scenario's bolus radius, the reduced model's query its own
+  std::vector<double> radii = {injection_radius_m};
+  if (m.injection && m.injection->radius_m != injection_radius_m) radii.push_back(m.injection->radius_m);
+  for (int tries = 0; tries < 10000; ++tries) {
     eye::TransportRequest r = random_trained_request(route_name, m, rng);
     if (m.route != Route::injection) return r;
     const Eigen::Vector3d x = scenario::parse_point_mm(r.location, "--location");
-    if (region_at(x) != ac) continue;
+    if (region_at(x) != ac) continue;  // the common miss, without building an error message
     try {
-      physics::check_injection_point(region_at, ac, x, injection_radius_m, r.location);
+      for (double radius : radii) physics::check_injection_point(region_at, ac, x, radius, r.location);
       return r;
     } catch (const InputError&) {  // the bolus would reach out of the chamber: another point
     }
   }
+  throw InputError("verify: no sample point found in the anterior chamber (10 000 draws in the training box)");
 }
 
 eye::TransportRequest random_trained_request(const std::string& route_name, const RouteModel& m, std::mt19937_64& rng) {

@@ -10,6 +10,8 @@
 // caller that needs a bound adds it (ResidualForm::norms). Neighbouring columns share one
 // matrix product with the largest prefix among them (a matrix-vector product per column
 // would be slower than the full product), so a column may use more than its own k_n.
+// Callers that need only the norms ||P zeta_n|| (the residual and the field norm) use the
+// triangular factor R of P instead (R^T R = P^T P): the same prefixes and tails at half the flops.
 #include <Eigen/Core>
 
 namespace aqueous::rom {

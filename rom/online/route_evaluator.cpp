@@ -11,6 +11,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,10 @@
 
 namespace aqueous::rom {
 namespace {
+
+/// Relative share of a column below which decayed modes are left out of the field shown
+/// (modal_truncation.hpp); far below any error the estimates report.
+constexpr double kFieldTruncation = 1e-12;
 
 std::vector<double> trapezoid(const std::vector<double>& t) { return trapezoid_weights(t); }
 
@@ -459,9 +464,11 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
 /// Galerkin trajectory's (from the handover on, where there is one).
 Eigen::MatrixXd field_states(const RouteModel& m, const Flow& fc, const Eigen::MatrixXd& zeta,
                              const InjectionField& inj, const QueryResult& res) {
-  // a = V_R zeta, skipping the modes decayed below 1e-12 of a column (modal_truncation.hpp)
+  // a = V_R zeta, skipping the modes decayed below kFieldTruncation of a column (modal_truncation.hpp)
   const auto states = [&](const Eigen::MatrixXd& z) {
-    return truncated_product(fc.propagator->coordinate_map(), fc.propagator->coordinate_map_column_norms(), z, 1e-12).value;
+    return truncated_product(fc.propagator->coordinate_map(), fc.propagator->coordinate_map_column_norms(), z,
+                             kFieldTruncation)
+        .value;
   };
   if (res.enriched) return inj.enriched.phi_coefficients;
   if (!res.handover) return states(zeta);
@@ -472,15 +479,16 @@ Eigen::MatrixXd field_states(const RouteModel& m, const Flow& fc, const Eigen::M
 }
 
 /// ||a(t_n)||^2 of field_states without forming them (the field norm of a query that keeps no
-/// states): from the triangular factor of V_R, the same truncation, equal to round-off.
+/// states): from the triangular factor of V_R, the same truncation, equal to round-off. Not
+/// for an enriched field (its solution has its own norms).
 Eigen::VectorXd field_state_squared_norms(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
                                           const QueryResult& res) {
+  assert(!res.enriched);
   const LtiPropagator& p = *fc.propagator;
   const auto norms = [&](const Eigen::MatrixXd& z) {
-    return truncated_norms(p.coordinate_map_factor(), p.coordinate_map_column_norms(), z, 1e-12).squared_norm;
+    return truncated_norms(p.coordinate_map_factor(), p.coordinate_map_column_norms(), z, kFieldTruncation).squared_norm;
   };
   const Eigen::Index N = zeta.cols();
-  if (res.enriched) return Eigen::VectorXd::Zero(N);  // the enriched solution has its own norms
   if (!res.handover) return norms(zeta);
   Eigen::VectorXd out(N);
   out(0) = (p.coordinate_map() * zeta.col(0)).squaredNorm();
@@ -584,11 +592,11 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   // (the field norm only scales the field estimate: an outputs-only query skips it)
   if ((q.field && q.estimate && fc.has_residual) || q.keep_states) {
-    Eigen::VectorXd a2;  // ||a(t_n)||^2
+    Eigen::VectorXd a2;  // ||a(t_n)||^2 of the Galerkin field (an enriched one has its own)
     if (q.keep_states) {
       A = field_states(m, fc, zeta, inj, res);
       a2 = A.colwise().squaredNorm().transpose();
-    } else {
+    } else if (!res.enriched) {
       a2 = field_state_squared_norms(fc, zeta, inj, res);
     }
     const std::vector<double> w = trapezoid(t);

@@ -6,8 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <random>
 
 namespace aqueous::la {
@@ -23,10 +24,13 @@ Eigen::MatrixXd random_matrix(Eigen::Index rows, Eigen::Index cols, std::mt19937
 TEST(DenseKernels, ProductsAgreeWithTheBaselineOnBlocks) {
   std::printf("dense kernels run in: %s\n", dense_kernel_isa());
 #if defined(__x86_64__)
-  __builtin_cpu_init();
-  const bool v3 = __builtin_cpu_supports("x86-64-v3");
-  // the x86-64-v3 library is built wherever the compiler takes the flag (GCC 11+), so a CPU with it uses it
-  EXPECT_STREQ(dense_kernel_isa(), v3 ? "x86-64-v3" : "baseline");
+  if (dense_kernels_v3_built()) {  // then a CPU with AVX2 + FMA uses it
+    __builtin_cpu_init();
+    const bool v3 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    EXPECT_STREQ(dense_kernel_isa(), v3 ? "x86-64-v3" : "baseline");
+  } else {
+    EXPECT_STREQ(dense_kernel_isa(), "baseline");
+  }
 #endif
   std::mt19937 gen(3);
   for (const auto& [m, k, n] : {std::array<int, 3>{70, 70, 201}, {413, 300, 37}, {5, 1, 3}, {1, 9, 1}}) {
@@ -37,19 +41,27 @@ TEST(DenseKernels, ProductsAgreeWithTheBaselineOnBlocks) {
     dense_product_baseline(A.topLeftCorner(m, k), B.topLeftCorner(k, n), C0.middleCols(2, n).topRows(m));
     const double scale = (A.topLeftCorner(m, k) * B.topLeftCorner(k, n)).norm();
     EXPECT_LT((C - C0).norm(), 1e-13 * scale) << m << " " << k << " " << n;
-    EXPECT_EQ(C(m, 0), 7.0);  // nothing outside the block is written
-    EXPECT_EQ(C.col(1).sum(), 7.0 * (m + 1));
+    // nothing outside the block is written: the row below it and the columns beside it
+    EXPECT_TRUE((C.row(m).array() == 7.0).all()) << m << " " << k << " " << n;
+    EXPECT_TRUE((C.leftCols(2).array() == 7.0).all() && (C.rightCols(3).array() == 7.0).all());
 
     Eigen::MatrixXd R = random_matrix(k + 2, k + 2, gen);
     const Eigen::MatrixXd upper = R.topLeftCorner(k, k).triangularView<Eigen::Upper>();
     R.topLeftCorner(k, k).triangularView<Eigen::StrictlyLower>().setConstant(std::nan(""));  // must not be read
-    Eigen::MatrixXd T(k, n), T0(k, n);
-    upper_triangular_product(R.topLeftCorner(k, k), B.topLeftCorner(k, n), T);
+    // into a block of a larger matrix, as truncated_norms does not, but a caller may
+    Eigen::MatrixXd T = Eigen::MatrixXd::Constant(k + 2, n + 1, 7.0), T0(k, n);
+    upper_triangular_product(R.topLeftCorner(k, k), B.topLeftCorner(k, n), T.block(1, 1, k, n));
     upper_triangular_product_baseline(R.topLeftCorner(k, k), B.topLeftCorner(k, n), T0);
     const Eigen::MatrixXd exact = upper * B.topLeftCorner(k, n);
-    EXPECT_LT((T - exact).norm(), 1e-13 * exact.norm()) << k << " " << n;
+    EXPECT_LT((T.block(1, 1, k, n) - exact).norm(), 1e-13 * exact.norm()) << k << " " << n;
     EXPECT_LT((T0 - exact).norm(), 1e-13 * exact.norm()) << k << " " << n;
+    EXPECT_TRUE((T.row(0).array() == 7.0).all() && (T.row(k + 1).array() == 7.0).all() && (T.col(0).array() == 7.0).all());
   }
+  // empty products: an empty result, and a zero inner dimension (C = 0)
+  Eigen::MatrixXd empty(0, 4), zero = Eigen::MatrixXd::Constant(3, 4, 1.0);
+  dense_product(Eigen::MatrixXd(0, 5), Eigen::MatrixXd::Ones(5, 4), empty);
+  dense_product(Eigen::MatrixXd(3, 0), Eigen::MatrixXd(0, 4), zero);
+  EXPECT_EQ(zero.norm(), 0.0);
   Eigen::MatrixXd C(2, 2);
   EXPECT_THROW(dense_product(Eigen::MatrixXd::Zero(2, 3), Eigen::MatrixXd::Zero(2, 2), C), InputError);
   EXPECT_THROW(upper_triangular_product(Eigen::MatrixXd::Zero(2, 3), Eigen::MatrixXd::Zero(3, 2), C), InputError);

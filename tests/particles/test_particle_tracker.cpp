@@ -69,7 +69,7 @@ TEST(ParticleTracker, PoiseuilleParticleStaysOnItsStreamline) {
     return Eigen::Vector3d(0, 0, U * (1.0 - r2 / (R * R)));
   });
   const auto tracker = box.tracker(tight());
-  for (const Eigen::Vector3d x0 : {Eigen::Vector3d(0.5e-3, 0.5e-3, 0.2e-3), Eigen::Vector3d(0.7e-3, 0.35e-3, 0.1e-3),
+  for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.5e-3, 0.5e-3, 0.2e-3), Eigen::Vector3d(0.7e-3, 0.35e-3, 0.1e-3),
                                    Eigen::Vector3d(0.2e-3, 0.8e-3, 0.3e-3)}) {
     Particle p;
     ASSERT_TRUE(tracker.release(p, x0, 0.0));

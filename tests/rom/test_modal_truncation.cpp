@@ -1,7 +1,7 @@
 // Products with a reduced trajectory that skip decayed modes (rom/online/modal_truncation.hpp):
 // the dropped part is bounded by the reported tail, the tail respects the tolerance, and
 // on a decaying LTI trajectory (modes ordered slowest first, lti_solver.hpp) the prefix
-// shrinks with time.
+// shrinks with time. The norms from the triangular factor equal those of the product.
 #include "aqueous/common/error.hpp"
 #include "aqueous/rom/online/lti_solver.hpp"
 #include "aqueous/rom/online/modal_truncation.hpp"
@@ -88,7 +88,9 @@ TEST(RomModalTruncation, NormsFromTheTriangularFactorEqualTheNormsOfTheProduct) 
         const double expected = p.value.col(n).squaredNorm();
         EXPECT_NEAR(q.squared_norm(n), expected, 1e-12 * expected) << m << " " << tol << " column " << n;
       }
-      if (tol == 1e-6) EXPECT_LT(q.prefix(29), r / 2) << m;  // truncation took place
+      if (tol == 1e-6) {
+        EXPECT_LT(q.prefix(29), r / 2) << m;  // truncation took place
+      }
     }
   }
   EXPECT_THROW(rom::truncated_norms(Eigen::MatrixXd::Zero(3, r), Eigen::VectorXd::Ones(r - 1), zeta, 0.0), InputError);

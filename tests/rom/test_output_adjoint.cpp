@@ -113,8 +113,12 @@ TEST(RomOutputAdjoint, InjectionOutputsEqualTheFullOrderWithAPoorFieldBasis) {
       EXPECT_EQ(ro.retention[k], res.retention[k]);
       EXPECT_NEAR(ro.cleared[k], res.cleared[k], 1e-13 * kDose);
       EXPECT_EQ(ro.retention_error[k], res.retention_error[k]);
-      if (std::isfinite(res.cv[k])) EXPECT_EQ(ro.cv[k], res.cv[k]);
-      if (std::isfinite(res.cv_error[k])) EXPECT_EQ(ro.cv_error[k], res.cv_error[k]);
+      if (std::isfinite(res.cv[k])) {
+        EXPECT_EQ(ro.cv[k], res.cv[k]);
+      }
+      if (std::isfinite(res.cv_error[k])) {
+        EXPECT_EQ(ro.cv_error[k], res.cv_error[k]);
+      }
       for (std::size_t j = 0; j < s.outputs.size(); ++j) {
         EXPECT_EQ(ro.outputs[j].mean[k], res.outputs[j].mean[k]);
         EXPECT_EQ(ro.outputs[j].mean_error[k], res.outputs[j].mean_error[k]);

@@ -148,6 +148,13 @@ Comparison compare(rom::RouteEvaluator& ev, rom::Query q, const Eigen::MatrixXd&
   Comparison c;
   c.result = ev.evaluate(q);
   c.truth = rom::true_error(ev.model(), c.result, full, b.ops.mass, q.dose, b.outputs);
+  // without its states a query takes the field norm from the triangular factor of V_R
+  // instead of forming a(t_n): the same norm and estimate to round-off
+  q.keep_states = false;
+  const rom::QueryResult lean = ev.evaluate(q);
+  EXPECT_NEAR(lean.field_l2_norm, c.result.field_l2_norm, 1e-12 * c.result.field_l2_norm);
+  EXPECT_NEAR(lean.relative_field_error, c.result.relative_field_error, 1e-12 * c.result.relative_field_error);
+  EXPECT_EQ(lean.handover, c.result.handover);
   double max_ret_est = 0.0, max_cv_est = 0.0;
   for (std::size_t n = 0; n < c.result.times_s.size(); ++n) {
     max_ret_est = std::max(max_ret_est, c.result.retention_error[n]);
@@ -225,7 +232,9 @@ TEST(RomTrain, ImplantReproducesTrainingRunAndEstimateBoundsUnseenError) {
     for (std::size_t k = 0; k < ro.retention.size(); ++k) {
       EXPECT_EQ(ro.retention[k], c.result.retention[k]);
       EXPECT_EQ(ro.retention_error[k], c.result.retention_error[k]);
-      if (std::isfinite(c.result.cv_error[k])) EXPECT_EQ(ro.cv_error[k], c.result.cv_error[k]);
+      if (std::isfinite(c.result.cv_error[k])) {
+        EXPECT_EQ(ro.cv_error[k], c.result.cv_error[k]);
+      }
     }
   }
   // leave-one-out effectivities and the calibration factor they suggest

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <string>
 
 namespace aqueous::rom {
 namespace {
@@ -30,8 +31,7 @@ TEST(RomVerifySample, InjectionPointsKeepTheBolusInsideTheChamber) {
     const auto at = locator.locate(x, 1e-9);
     return at ? box.cell_region[at->cell] : -1;
   };
-  // the raw draws of the training box: many would put the bolus across a wall (the full
-  // order refuses those, and verify stopped there)
+  // the raw draws of the training box: many put the bolus across a wall, which the full order refuses
   std::mt19937_64 raw(5);
   int refused = 0;
   for (int k = 0; k < 200; ++k) {
@@ -51,7 +51,12 @@ TEST(RomVerifySample, InjectionPointsKeepTheBolusInsideTheChamber) {
     EXPECT_TRUE(((x.array() >= radius - 1e-7) && (x.array() <= 2e-3 - radius + 1e-7)).all()) << r.location;
   }
   // a bolus wider than the chamber: no point fits, one clear error
-  EXPECT_THROW(verify_sample("injection", m, box, locator, 1.5e-3, rng), InputError);
+  try {
+    verify_sample("injection", m, box, locator, 1.5e-3, rng);
+    ADD_FAILURE() << "a bolus wider than the chamber was placed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no sample point found"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
