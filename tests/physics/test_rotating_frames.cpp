@@ -26,6 +26,7 @@
 #include "aqueous/physics/navier_stokes_fixed_point.hpp"
 #include "aqueous/physics/rotating_flow.hpp"
 #include "ball_mesh.hpp"
+#include "test_stokes_utils.hpp"
 
 #include <Eigen/Geometry>
 
@@ -60,17 +61,6 @@ double mass_norm(const Eigen::SparseMatrix<double>& mass, const Eigen::VectorXd&
   return std::sqrt(u.dot(mass_apply(mass, u)));
 }
 
-/// The velocity blocks (u_x | u_y | u_z) of a vector field at the dofs.
-Eigen::VectorXd at_dofs(const fem::FESpace& V, const fem::VectorFunction& f) {
-  const int n = V.n_dofs();
-  Eigen::VectorXd u(3 * n);
-  for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d v = f(V.dof_coordinates()[k]);
-    for (int i = 0; i < 3; ++i) u(i * n + k) = v(i);
-  }
-  return u;
-}
-
 Eigen::Vector3d dof_vector(const Eigen::VectorXd& u, int n, int k) { return {u(k), u(n + k), u(2 * n + k)}; }
 
 // ---------------------------------------------------------------------------------------
@@ -91,7 +81,7 @@ struct FrameRuns {
 };
 
 FrameRuns spin_up_in_both_frames(int n, int steps) {
-  const mesh::Mesh mesh = test::ball_mesh(n, kRadius);
+  const mesh::Mesh mesh = aqueous::test::ball_mesh(n, kRadius);
   const fem::FESpace V(mesh, 2), P(mesh, 1);
   const int n2 = V.n_dofs();
   const double dt = kSpinUpEnd / steps;
@@ -143,7 +133,7 @@ FrameRuns spin_up_in_both_frames(int n, int steps) {
   const double omega = spin_omega(kSpinUpEnd);
   const Eigen::VectorXd& w = rotating.velocity();
   const Eigen::VectorXd w_from_inertial =
-      u - at_dofs(V, [omega](const Eigen::Vector3d& x) -> Eigen::Vector3d { return omega * kAxis.cross(x); });
+      u - test::interpolate_velocity(V, [omega](const Eigen::Vector3d& x) -> Eigen::Vector3d { return omega * kAxis.cross(x); });
   FrameRuns out;
   out.velocity_difference = mass_norm(mass, w_from_inertial - w) / mass_norm(mass, w);
 
@@ -264,7 +254,7 @@ MmsRun run_manufactured(int n, int steps, CoriolisTreatment coriolis, bool corio
   RotatingFlowSolver solver(V, P, water(), bc, frame, rest, options);
   for (int k = 0; k < steps; ++k) solver.step(kMmsEnd / steps);
   const Eigen::SparseMatrix<double> mass = fem::assemble_mass(V, 1.0);
-  const Eigen::VectorXd exact = at_dofs(V, [](const Eigen::Vector3d& x) -> Eigen::Vector3d { return g(kMmsEnd) * phi(x); });
+  const Eigen::VectorXd exact = test::interpolate_velocity(V, [](const Eigen::Vector3d& x) -> Eigen::Vector3d { return g(kMmsEnd) * phi(x); });
   return {mass_norm(mass, solver.velocity() - exact) / mass_norm(mass, exact), solver.velocity()};
 }
 

@@ -7,6 +7,7 @@
 #include "aqueous/physics/rotating_flow.hpp"
 #include "aqueous/physics/saccade_kinematics.hpp"
 #include "aqueous/physics/wall_shear.hpp"
+#include "test_stokes_utils.hpp"
 
 #include <gtest/gtest.h>
 
@@ -57,17 +58,6 @@ TEST(SaccadeKinematics, MainSequenceAndBadInput) {
   EXPECT_THROW(main_sequence_duration_s(-1.0, 0.021, 0.0022), InputError);
 }
 
-/// P2 interpolation of u(x) (component blocks).
-Eigen::VectorXd interpolate(const fem::FESpace& V, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& u) {
-  const int n = V.n_dofs();
-  Eigen::VectorXd out(3 * n);
-  for (int d = 0; d < n; ++d) {
-    const Eigen::Vector3d v = u(V.dof_coordinates()[d]);
-    for (int i = 0; i < 3; ++i) out(i * n + d) = v(i);
-  }
-  return out;
-}
-
 TEST(WallShear, CouetteAndPoiseuilleProfilesAreExact) {
   const mesh::Mesh m = mesh::box_mesh({0, 0, 0}, {2e-3, 1e-3, 1e-3}, 4, 2, 3);
   const fem::FESpace V(m, 2);
@@ -76,7 +66,7 @@ TEST(WallShear, CouetteAndPoiseuilleProfilesAreExact) {
   const WallShearEvaluator bottom(V, adjacency, {5}, mu), top(V, adjacency, {6}, mu);
   // Couette u = (g z, 0, 0): tau_w = mu g on both plates
   const double g = 3.0;
-  const Eigen::VectorXd couette = interpolate(V, [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(g * x.z(), 0, 0); });
+  const Eigen::VectorXd couette = test::interpolate_velocity(V, [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(g * x.z(), 0, 0); });
   for (const auto* w : {&bottom, &top}) {
     const WallShear s = w->evaluate(couette);
     EXPECT_NEAR(s.max_Pa, mu * g, 1e-12 * mu * g);
@@ -85,7 +75,7 @@ TEST(WallShear, CouetteAndPoiseuilleProfilesAreExact) {
   }
   // plane Poiseuille u = (6 U z (H - z) / H^2, 0, 0) between z = 0 and H: tau_w = 6 mu U / H
   const double U = 1e-4;
-  const Eigen::VectorXd poiseuille = interpolate(
+  const Eigen::VectorXd poiseuille = test::interpolate_velocity(
       V, [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(6 * U * x.z() * (H - x.z()) / (H * H), 0, 0); });
   const WallShear s = bottom.evaluate(poiseuille);
   EXPECT_NEAR(s.max_Pa, 6 * mu * U / H, 1e-10 * mu * U / H);

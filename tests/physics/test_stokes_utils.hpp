@@ -41,6 +41,17 @@ inline FlowParams water() {
   return p;
 }
 
+/// Nodal interpolant of a vector field in the velocity layout (u_x | u_y | u_z on the dofs of V).
+inline Eigen::VectorXd interpolate_velocity(const fem::FESpace& V, const fem::VectorFunction& u) {
+  const int n = V.n_dofs();
+  Eigen::VectorXd out(3 * n);
+  for (int d = 0; d < n; ++d) {
+    const Eigen::Vector3d v = u(V.dof_coordinates()[d]);
+    for (int i = 0; i < 3; ++i) out(i * n + d) = v(i);
+  }
+  return out;
+}
+
 inline Eigen::Vector3d centroid(const mesh::Mesh& m, int c) {
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   for (int v : m.cells[c]) x += 0.25 * m.vertices[v];
