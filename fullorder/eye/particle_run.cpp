@@ -177,10 +177,7 @@ ParticleRun run_particles(const scenario::Scenario& sc, const EyeModel& eye, con
     if (!request.location.empty()) centre = scenario::parse_point_mm(request.location, "--location");
     location_text = location_text_mm(centre);
     physics::check_injection_point(
-        [&](const Eigen::Vector3d& x) {
-          const auto at = locator.locate(x, 1e-9);
-          return at ? mesh.cell_region[at->cell] : -1;
-        },
+        [&](const Eigen::Vector3d& x) { return locator.region_at(x); },
         ac_tag, centre, sc.transport.injection_radius_m, location_text);
     t_char = ac_volume / sc.fluid.inflow_m3_s;
   } else if (request.route == "implant") {

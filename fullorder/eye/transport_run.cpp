@@ -167,10 +167,7 @@ physics::TransportProblem route_problem(const scenario::Scenario& sc, const EyeM
     p.location_text = location_text_mm(p.location_m);
     const fem::PointLocator locator(mesh);
     physics::check_injection_point(
-        [&](const Eigen::Vector3d& x) {
-          const auto at = locator.locate(x, 1e-9);
-          return at ? mesh.cell_region[at->cell] : -1;
-        },
+        [&](const Eigen::Vector3d& x) { return locator.region_at(x); },
         ac_tag, p.location_m, tr.injection_radius_m, p.location_text);
     problem.initial_concentration =
         physics::injection_bolus(op, p.location_m, tr.injection_radius_m, p.dose_mol, {ac_tag});  // eq. (7)

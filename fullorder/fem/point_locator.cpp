@@ -87,6 +87,11 @@ PointLocator::PointLocator(const mesh::Mesh& mesh) : mesh_(&mesh) {
   }
 }
 
+int PointLocator::region_at(const Eigen::Vector3d& x, double tol) const {
+  const auto at = locate(x, tol);
+  return at ? mesh_->cell_region[at->cell] : -1;
+}
+
 std::optional<Location> PointLocator::locate(const Eigen::Vector3d& x, double tol) const {
   std::array<int, 3> idx;
   for (int k = 0; k < 3; ++k) {

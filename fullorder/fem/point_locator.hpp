@@ -36,6 +36,8 @@ public:
   /// @param[in] x    point [m]
   /// @param[in] tol  tolerance on barycentric coordinates [-]
   std::optional<Location> locate(const Eigen::Vector3d& x, double tol = 1e-12) const;
+  /// Region tag (mesh::Mesh::cell_region) of the cell containing x, or -1 outside the mesh.
+  int region_at(const Eigen::Vector3d& x, double tol = 1e-9) const;
 
   const mesh::Mesh& mesh() const { return *mesh_; }
   /// Buckets per axis of the index.

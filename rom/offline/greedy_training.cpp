@@ -130,8 +130,7 @@ std::vector<eye::TransportRequest> training_candidates(const FullOrderSetup& fo,
       const double bottom = std::max(0.0, r < g.ciliary_radius_m ? g.lens_z(r) : 0.0);
       const double z = 0.5 * (bottom + g.cornea_z(r));
       const Eigen::Vector3d x(-r * std::cos(phi), r * std::sin(phi), z);  // angle from 6 o'clock towards +y
-      const auto loc = locator.locate(x, 1e-9);
-      if (!loc || fo.eye.mesh().cell_region[loc->cell] != ac) return;
+      if (locator.region_at(x) != ac) return;
       char buf[96];
       std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f", x.x() * 1e3, x.y() * 1e3, x.z() * 1e3);
       out.push_back(make(std::nullopt, buf));

@@ -26,13 +26,10 @@ double max_defined(const std::vector<double>& v) {
 
 }  // namespace
 
-eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& m, const mesh::Mesh& mesh,
-                                    const fem::PointLocator& locator, double injection_radius_m, std::mt19937_64& rng) {
-  const int ac = m.route == Route::injection ? mesh.region_tag("anterior_chamber") : -1;
-  const auto region_at = [&](const Eigen::Vector3d& x) {
-    const auto at = locator.locate(x, 1e-9);
-    return at ? mesh.cell_region[at->cell] : -1;
-  };
+eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& m, const fem::PointLocator& locator,
+                                    double injection_radius_m, std::mt19937_64& rng) {
+  const int ac = m.route == Route::injection ? locator.mesh().region_tag("anterior_chamber") : -1;
+  const auto region_at = [&](const Eigen::Vector3d& x) { return locator.region_at(x); };
   // the full order checks the scenario's bolus radius, the reduced model's query its own
   std::vector<double> radii = {injection_radius_m};
   if (m.injection && m.injection->radius_m != injection_radius_m) radii.push_back(m.injection->radius_m);
@@ -90,7 +87,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
     double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300;
     int n_under = 0;
     for (int k = 0; k < settings.samples; ++k) {
-      eye::TransportRequest r = verify_sample(route_name, m, fo.eye.mesh(), locator, sc.transport.injection_radius_m, rng);
+      eye::TransportRequest r = verify_sample(route_name, m, locator, sc.transport.injection_radius_m, rng);
       r.write_snapshots = false;
       r.keep_states = true;
       Stopwatch full_clock;

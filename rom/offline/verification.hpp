@@ -11,7 +11,6 @@
 #include "aqueous/common/progress.hpp"
 #include "aqueous/eye/transport_run.hpp"
 #include "aqueous/fem/point_locator.hpp"
-#include "aqueous/mesh/mesh.hpp"
 #include "aqueous/rom/offline/full_order_setup.hpp"
 #include "aqueous/rom/storage/rom_file.hpp"
 #include "aqueous/rom/offline/route_training.hpp"
@@ -69,10 +68,11 @@ eye::TransportRequest random_trained_request(const std::string& route_name, cons
                                              std::mt19937_64& rng);
 
 /// A verification sample: random_trained_request, with injection points redrawn until the
-/// full order takes them (inside the mesh's "anterior_chamber", the bolus of radius
-/// injection_radius_m clear of its walls: physics::check_injection_point).
+/// full order takes them (inside the "anterior_chamber" of the locator's mesh, the bolus of
+/// radius injection_radius_m, and of the model's own radius, clear of its walls:
+/// physics::check_injection_point).
 /// @throws InputError if 10 000 draws find no such point
-eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& model, const mesh::Mesh& mesh,
+eye::TransportRequest verify_sample(const std::string& route_name, const RouteModel& model,
                                     const fem::PointLocator& locator, double injection_radius_m, std::mt19937_64& rng);
 
 }  // namespace aqueous::rom

@@ -27,10 +27,7 @@ TEST(RomVerifySample, InjectionPointsKeepTheBolusInsideTheChamber) {
   m.trained.location_min_m = Eigen::Vector3d::Zero();
   m.trained.location_max_m = Eigen::Vector3d::Constant(2e-3);
   const double radius = 0.3e-3;
-  const auto region_at = [&](const Eigen::Vector3d& x) {
-    const auto at = locator.locate(x, 1e-9);
-    return at ? box.cell_region[at->cell] : -1;
-  };
+  const auto region_at = [&](const Eigen::Vector3d& x) { return locator.region_at(x); };
   // the raw draws of the training box: many put the bolus across a wall, which the full order refuses
   std::mt19937_64 raw(5);
   int refused = 0;
@@ -45,14 +42,14 @@ TEST(RomVerifySample, InjectionPointsKeepTheBolusInsideTheChamber) {
   EXPECT_GT(refused, 50);
   std::mt19937_64 rng(5);
   for (int k = 0; k < 200; ++k) {
-    const eye::TransportRequest r = verify_sample("injection", m, box, locator, radius, rng);
+    const eye::TransportRequest r = verify_sample("injection", m, locator, radius, rng);
     const Eigen::Vector3d x = scenario::parse_point_mm(r.location, "--location");
     EXPECT_NO_THROW(physics::check_injection_point(region_at, 7, x, radius, r.location)) << r.location;
     EXPECT_TRUE(((x.array() >= radius - 1e-7) && (x.array() <= 2e-3 - radius + 1e-7)).all()) << r.location;
   }
   // a bolus wider than the chamber: no point fits, one clear error
   try {
-    verify_sample("injection", m, box, locator, 1.5e-3, rng);
+    verify_sample("injection", m, locator, 1.5e-3, rng);
     ADD_FAILURE() << "a bolus wider than the chamber was placed";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no sample point found"), std::string::npos) << e.what();
