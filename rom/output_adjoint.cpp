@@ -2,6 +2,7 @@
 #include "aqueous/rom/output_adjoint.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/la/dense_kernels.hpp"
 #include "aqueous/time/bdf_integrator.hpp"
 #include "aqueous/time/crank_nicolson_block.hpp"
 #include "aqueous/time/refactorable_lu.hpp"
@@ -202,12 +203,10 @@ OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const Refere
 AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& a, const std::vector<int>& dofs, const Eigen::VectorXd& values) {
   if (a.empty()) throw InputError("output adjoint: empty");
   if (static_cast<Eigen::Index>(dofs.size()) != values.size()) throw InputError("output adjoint: dofs and values differ in size");
-  const Eigen::Index n = a.basis_t.cols();
-  Eigen::VectorXd proj = Eigen::VectorXd::Zero(a.rank());
-  for (std::size_t m = 0; m < dofs.size(); ++m) {
-    if (dofs[m] < 0 || dofs[m] >= n) throw InputError("output adjoint: dof index out of range");
-    proj += values(static_cast<Eigen::Index>(m)) * a.basis_t.col(dofs[m]);
-  }
+  for (int d : dofs)
+    if (d < 0 || d >= a.basis_t.cols()) throw InputError("output adjoint: dof index out of range");
+  Eigen::VectorXd proj;
+  la::gathered_combination(a.basis_t, dofs, values, proj);
   const double c0_norm = values.norm();
   const Eigen::VectorXd y = a.coefficients.transpose() * proj;
   const int n_out = static_cast<int>(a.names.size()), n_t = a.n_times();

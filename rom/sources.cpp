@@ -1,6 +1,8 @@
 // Local reduced sources (see sources.hpp).
 #include "aqueous/rom/sources.hpp"
 
+#include "aqueous/la/dense_kernels.hpp"
+
 #include "aqueous/common/error.hpp"
 #include "aqueous/physics/transport_sources.hpp"
 
@@ -51,13 +53,16 @@ InterpolationStencil cubic_stencil(const std::vector<double>& grid, double x, co
 }
 
 InjectionProjector::InjectionProjector(const MeshData& mesh, const SparseMatrix& mass, const Eigen::MatrixXd& basis,
-                                       double radius_m, double cutoff_radii)
-    : mesh_(mesh), radius_(radius_m), cutoff_(cutoff_radii), mass_(mass) {
+                                       double radius_m, double core_radii)
+    : mesh_(mesh), radius_(radius_m), core_(core_radii), mass_(mass) {
   const int n = mesh.n_vertices();
   if (n == 0 || mass.rows() != n || basis.rows() != n)
     throw InputError("injection source: the reduced model needs the P1 mesh of its " + std::to_string(basis.rows()) +
                      " dofs (snapshot files without /mesh, or P2?)");
   if (!(radius_m > 0.0)) throw InputError("injection radius must be positive, got " + std::to_string(radius_m));
+  if (!(core_radii >= 1.0 && core_radii <= kSupportRadii))
+    throw InputError("injection core must be between 1 and " + std::to_string(kSupportRadii) + " radii, got " +
+                     std::to_string(core_radii));
   mass_basis_t_ = (mass * basis).transpose();
   lumped_ = mass * Eigen::VectorXd::Ones(n);
   // regions each vertex touches (bit per tag): the bolus stays in the region of its
@@ -86,7 +91,7 @@ InjectionProjector::InjectionProjector(const MeshData& mesh, const SparseMatrix&
     for (int k = 0; k < 3; ++k) b[k] = std::clamp(static_cast<int>((x(k) - lower_(k)) / bucket), 0, d[k] - 1);
     return b;
   };
-  vertex_bucket_ = std::max(cutoff_ * radius_, extent.maxCoeff() / 256.0);
+  vertex_bucket_ = std::max(kSupportRadii * radius_, extent.maxCoeff() / 256.0);
   vertex_dims_ = dims_for(vertex_bucket_);
   vertex_buckets_.assign(static_cast<std::size_t>(vertex_dims_[0]) * vertex_dims_[1] * vertex_dims_[2], {});
   for (int i = 0; i < n; ++i) {
@@ -170,12 +175,23 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
             return cell < 0 ? -1 : mesh_.cell_region[cell];
           },
           mesh_.region_tags[k], x0, radius_, point_mm(x0));
+  // the support (g not negligible) in the bolus' region, split into the core and its tail
   std::vector<int> local;
-  for (int i : vertices_near(x0, cutoff_ * radius_))
-    if (mesh_.cell_region.empty() || res.region < 0 || res.region >= 32 || (vertex_regions_[i] >> res.region & 1u))
+  double tail_integral = 0.0, tail_norm2 = 0.0;  // (M 1)^T g and sum g^2 (M 1) over the tail
+  const double r2 = radius_ * radius_, core2 = core_ * core_ * r2;
+  for (int i : vertices_near(x0, kSupportRadii * radius_)) {
+    if (!(mesh_.cell_region.empty() || res.region < 0 || res.region >= 32 || (vertex_regions_[i] >> res.region & 1u)))
+      continue;
+    const double d2 = (mesh_.vertices[i] - x0).squaredNorm();
+    if (d2 <= core2) {
       local.push_back(i);
+    } else {
+      const double g = std::exp(-d2 / r2);
+      tail_integral += lumped_(i) * g;
+      tail_norm2 += lumped_(i) * g * g;
+    }
+  }
   res.n_local = static_cast<int>(local.size());
-  const double r2 = radius_ * radius_;
   Eigen::VectorXd g(local.size());
   for (std::size_t m = 0; m < local.size(); ++m) g(m) = std::exp(-(mesh_.vertices[local[m]] - x0).squaredNorm() / r2);
   if (g.size() == 0 || g.maxCoeff() < 1e-3)
@@ -186,20 +202,25 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
   // than searching the local list for every matrix entry
   Eigen::VectorXd g_all = Eigen::VectorXd::Zero(mass_.cols());
   for (std::size_t m = 0; m < local.size(); ++m) g_all(local[m]) = g(m);
-  Eigen::VectorXd reduced = Eigen::VectorXd::Zero(reduce ? mass_basis_t_.rows() : 0);
   for (std::size_t m = 0; m < local.size(); ++m) {
     const int i = local[m];
     integral += lumped_(i) * g(m);
-    if (reduce) reduced.noalias() += g(m) * mass_basis_t_.col(i);
     double row = 0.0;  // (M g)_i over the local block (M symmetric: column i holds row i)
     for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) row += it.value() * g_all(it.row());
     norm2 += g(m) * row;
   }
-  res.reduced = std::move(reduced);
   const double scale = dose / integral;
-  res.reduced *= scale;
+  if (reduce) {
+    la::gathered_combination(mass_basis_t_, local, g, res.reduced);
+    res.reduced *= scale;
+  }
   res.norm_squared = norm2 * scale * scale;
   res.values = scale * g;
+  if (tail_integral > 0.0) {
+    const double scale_full = dose / (integral + tail_integral);
+    res.tail_mass_fraction = tail_integral / (integral + tail_integral);
+    res.tail_norm = scale_full * std::sqrt(tail_norm2) + (scale - scale_full) * std::sqrt(std::max(0.0, norm2));
+  }
   res.dofs = std::move(local);
   return res;
 }

@@ -5,9 +5,21 @@
 // interpolant of the bolus (physics::injection_bolus). Its reduced initial
 // condition a0 = Phi^T M c0 = dose (M Phi)^T g / ((M 1)^T g) and its norm
 // c0^T M c0 need g only where it is not negligible: g < e^-36 ~ 2e-16 beyond
-// 6 R, so a bucket grid of the vertices finds the few within cutoff_radii * R,
-// and the stored rows of M Phi, M 1 and M over them give a0 and ||c0||_M to
-// round-off (tests/rom: equals the global computation to 1e-12). The point
+// 6 R, so a bucket grid of the vertices finds the few within 6 R, and the
+// stored rows of M Phi, M 1 and M over them give a0 and ||c0||_M to round-off
+// (tests/rom: equals the global computation to 1e-12).
+//
+// Online, the sums over those vertices with the r-vectors of M Phi and of the
+// adjoints are most of an injection query, and the ball of 6 R holds 3-5 times
+// the vertices of the ball of 4 R, where g is still e^-16 ~ 1e-7. So a projector
+// can be given a smaller core (core_radii): c0 is then the Gaussian on the core,
+// scaled to the dose, and what that leaves out is measured on the vertices out to
+// 6 R from their positions and lumped masses alone, without the r-vectors: the
+// mass fraction of the tail, and d = c0_full - c0_core bounded in the M-norm by
+//   ||d||_M <= s_full ||g_tail||_{M_L} + (s_core - s_full) ||g_core||_M,
+// with s = dose / (M 1)^T g over all or core vertices and M <= M_L (lumped; true
+// for P1 elements). The reduced model adds ||d||_M to the error of c0 and of
+// what is computed from it (route_evaluator.cpp).
 // itself is located in the tetrahedra (bucket grid of cells): outside the mesh,
 // or a bolus no vertex resolves (max g < 1e-3), is refused as by the full order.
 //
@@ -43,9 +55,12 @@ InterpolationStencil cubic_stencil(const std::vector<double>& grid, double x, co
 /// Local reduced initial condition of the injection (see file comment).
 class InjectionProjector {
 public:
+  /// Radii of R within which g is not negligible (g < e^-36 beyond).
+  static constexpr double kSupportRadii = 6.0;
   /// @param[in] mesh, mass, basis  the model's mesh (P1: vertices = dofs), M and Phi (copied)
+  /// @param[in] core_radii  c0 on the vertices within core_radii * R (<= kSupportRadii; see file comment)
   InjectionProjector(const MeshData& mesh, const SparseMatrix& mass, const Eigen::MatrixXd& basis, double radius_m,
-                     double cutoff_radii = 6.0);
+                     double core_radii = kSupportRadii);
 
   struct Result {
     Eigen::VectorXd reduced;     ///< a0 = Phi^T M c0
@@ -55,6 +70,8 @@ public:
     int region = 0;              ///< its region tag
     std::vector<int> dofs;       ///< the local vertices (increasing)
     Eigen::VectorXd values;      ///< c0 at them (zero elsewhere)
+    double tail_mass_fraction = 0.0;  ///< of the full bolus, on the support outside the core
+    double tail_norm = 0.0;           ///< bound of ||c0_full - c0||_M (file comment); 0 without a core
   };
   /// @param[in] reduce  false: skip a0 = Phi^T M c0 (the r x support sum; Result::reduced empty)
   /// @throws InputError naming the location if x0 is outside the mesh or the bolus is unresolved
@@ -67,7 +84,7 @@ private:
   std::vector<int> vertices_near(const Eigen::Vector3d& x, double distance) const;
 
   MeshData mesh_;
-  double radius_, cutoff_;
+  double radius_, core_;
   Eigen::MatrixXd mass_basis_t_;   ///< (M Phi)^T, r x n: column i = row i of M Phi
   Eigen::VectorXd lumped_;         ///< M 1
   std::vector<std::uint32_t> vertex_regions_;  ///< bit t set: the vertex touches a cell of region t

@@ -2,6 +2,7 @@
 #include "aqueous/la/dense_kernels.hpp"
 
 #include "aqueous/common/error.hpp"
+#include "aqueous/la/gathered_combination_impl.hpp"
 
 #if AQUEOUS_HAVE_V3_KERNELS
 #include "aqueous/la/dense_kernels_abi.hpp"
@@ -45,7 +46,42 @@ void check_triangular(Eigen::Index r_rows, Eigen::Index r_cols, Eigen::Index b_r
   check_product(r_rows, r_cols, b_rows, b_cols, c_rows, c_cols);
 }
 
+void check_gathered(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& columns,
+                    const Eigen::Ref<const Eigen::VectorXd>& w) {
+  if (static_cast<Eigen::Index>(columns.size()) != w.size())
+    throw InputError("gathered combination: " + std::to_string(columns.size()) + " columns and " +
+                     std::to_string(w.size()) + " weights");
+  for (int j : columns)
+    if (j < 0 || j >= X.cols())
+      throw InputError("gathered combination: column " + std::to_string(j) + " outside the " + std::to_string(X.cols()) +
+                       " of the matrix");
+  index(X.rows());
+  index(w.size());
+}
+
 }  // namespace
+
+void gathered_combination_baseline(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& columns,
+                                   const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::VectorXd& y) {
+  check_gathered(X, columns, w);
+  y = Eigen::VectorXd::Zero(X.rows());
+  detail::gathered_combination_loop(static_cast<int>(X.rows()), static_cast<int>(columns.size()), X.data(),
+                                    X.outerStride(), columns.data(), w.data(), y.data());
+}
+
+void gathered_combination(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& columns,
+                          const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::VectorXd& y) {
+#if AQUEOUS_HAVE_V3_KERNELS
+  if (cpu_has_v3()) {
+    check_gathered(X, columns, w);
+    y = Eigen::VectorXd::Zero(X.rows());
+    aqueous_gathered_combination_v3(static_cast<int>(X.rows()), static_cast<int>(columns.size()), X.data(),
+                                    X.outerStride(), columns.data(), w.data(), y.data());
+    return;
+  }
+#endif
+  gathered_combination_baseline(X, columns, w, y);
+}
 
 void dense_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
                             Eigen::Ref<Eigen::MatrixXd> C) {

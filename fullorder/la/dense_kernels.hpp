@@ -1,5 +1,6 @@
 #pragma once
-// Dense products of the reduced models' online phase: C = A B and C = triu(R) B.
+// Dense products of the reduced models' online phase: C = A B, C = triu(R) B, and the
+// gathered combination y = sum_m w_m X(:, j_m) of a few columns of a wide matrix.
 //
 // They are most of a reduced-model query (the residual and field norms at every output
 // time, rom/online/modal_truncation.hpp), and Eigen runs them several times faster with
@@ -11,6 +12,8 @@
 // and building everything for AVX2 would do that against the Eigen inside libgmsh.
 #include <Eigen/Core>
 
+#include <vector>
+
 namespace aqueous::la {
 
 /// C = A B; C must have the size of the product.
@@ -20,6 +23,12 @@ void dense_product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<
 /// C = triu(R) B for a square R (its strictly lower part is not read); C must be R.rows() x B.cols().
 void upper_triangular_product(const Eigen::Ref<const Eigen::MatrixXd>& R, const Eigen::Ref<const Eigen::MatrixXd>& B,
                               Eigen::Ref<Eigen::MatrixXd> C);
+
+/// y = sum_m w_m X(:, columns[m]), y resized to X.rows(): the local sums of an injection query
+/// (a bolus' projection on the stored rows of M Phi and of the adjoints near its point).
+/// @throws InputError if a column index is outside X or w and columns differ in size
+void gathered_combination(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& columns,
+                          const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::VectorXd& y);
 
 /// The instruction set the products run in on this machine: "x86-64-v3" (AVX2 + FMA) or "baseline".
 const char* dense_kernel_isa();
@@ -31,5 +40,7 @@ void dense_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& A, const Ei
                             Eigen::Ref<Eigen::MatrixXd> C);
 void upper_triangular_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& R,
                                        const Eigen::Ref<const Eigen::MatrixXd>& B, Eigen::Ref<Eigen::MatrixXd> C);
+void gathered_combination_baseline(const Eigen::Ref<const Eigen::MatrixXd>& X, const std::vector<int>& columns,
+                                   const Eigen::Ref<const Eigen::VectorXd>& w, Eigen::VectorXd& y);
 
 }  // namespace aqueous::la

@@ -1,7 +1,8 @@
 // The dense kernels of dense_kernels.hpp built for x86-64-v3 (AVX2 + FMA) in a shared library
-// of their own: only these two functions are exported, and every Eigen instantiation stays
+// of their own: only these functions are exported, and every Eigen instantiation stays
 // inside (hidden visibility, -Bsymbolic).
 #include "aqueous/la/dense_kernels_abi.hpp"
+#include "aqueous/la/gathered_combination_impl.hpp"
 
 #include <Eigen/Core>
 
@@ -22,4 +23,11 @@ extern "C" __attribute__((visibility("default"))) void aqueous_upper_triangular_
   Map c(C, k, n, Eigen::OuterStride<>(ldc));
   c.noalias() = ConstMap(R, k, k, Eigen::OuterStride<>(ldr)).triangularView<Eigen::Upper>() *
                 ConstMap(B, k, n, Eigen::OuterStride<>(ldb));
+}
+
+extern "C" __attribute__((visibility("default"))) void aqueous_gathered_combination_v3(int rows, int n_columns,
+                                                                                        const double* X, std::int64_t ldx,
+                                                                                        const int* columns, const double* w,
+                                                                                        double* y) {
+  aqueous::la::detail::gathered_combination_loop(rows, n_columns, X, ldx, columns, w, y);
 }

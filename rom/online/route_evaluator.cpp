@@ -27,6 +27,13 @@ namespace {
 /// (modal_truncation.hpp); far below any error the estimates report.
 constexpr double kFieldTruncation = 1e-12;
 
+/// The online bolus: the Gaussian on the vertices within 4.5 R (sources.hpp), where it falls to
+/// e^-20 ~ 2e-9. Its tail beyond holds ~3e-9 of the dose (coarse eye), and its M-norm bound
+/// goes into the estimates (they change in the third digit at most); the local sums of a query
+/// then read 2-3 times fewer rows than over the 6 R support. At 4 R the tail's bound would
+/// already raise the CV bound fourfold.
+constexpr double kBolusCoreRadii = 4.5;
+
 std::vector<double> trapezoid(const std::vector<double>& t) { return trapezoid_weights(t); }
 
 std::string number(double v) {
@@ -71,7 +78,8 @@ RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, co
   if (model.route == Route::injection) {
     if (!model.injection) throw InputError("injection reduced model: the model has no injection data (bolus radius)");
     if (!mesh || !mass) throw InputError("injection reduced model: needs the mesh and mass matrix of the ROM file");
-    injection_ = std::make_unique<InjectionProjector>(*mesh, *mass, model.basis, model.injection->radius_m);
+    injection_ =
+        std::make_unique<InjectionProjector>(*mesh, *mass, model.basis, model.injection->radius_m, kBolusCoreRadii);
     if (!model.injection->enrichment.empty()) {
       enrichment_ = &model.injection->enrichment;
       if (!model.injection->enrichment.prepared) {
@@ -179,20 +187,25 @@ void take_adjoint_outputs(QueryResult& res, const OutputAdjoint& adjoint, const 
   }
 }
 
-/// The adjoint's truncation bounds in place of the Cauchy-Schwarz bounds of the outputs.
-void take_adjoint_bounds(QueryResult& res, const OutputAdjoint& adjoint, const AdjointOutputs& dual, double dose) {
+/// The adjoint's truncation bounds in place of the Cauchy-Schwarz bounds of the outputs, plus
+/// what the bolus' tail beyond its core can change: |int_j S d| <= sqrt(vol_j) ||d||_M with
+/// ||d||_M <= bolus_tail_norm (sources.hpp), S contractive in the M-norm as the field estimate assumes.
+void take_adjoint_bounds(QueryResult& res, const OutputAdjoint& adjoint, const AdjointOutputs& dual, double dose,
+                         double bolus_tail_norm) {
   const std::size_t N = res.times_s.size();
   res.retention_error.resize(N), res.cleared_error.resize(N);
   const int jf = adjoint.index_of("fluid");
   for (std::size_t n = 0; n < N && jf >= 0; ++n) {
-    res.retention_error[n] = dual.bound(jf, static_cast<Eigen::Index>(n)) / dose;
+    res.retention_error[n] =
+        (dual.bound(jf, static_cast<Eigen::Index>(n)) + std::sqrt(adjoint.volumes_m3[jf]) * bolus_tail_norm) / dose;
     res.cleared_error[n] = res.retention_error[n];
   }
   for (OutputSeries& s : res.outputs) {
     const int j = adjoint.index_of(s.name);
     s.mean_error.resize(N);
     for (std::size_t n = 0; n < N && j >= 0; ++n)
-      s.mean_error[n] = dual.bound(j, static_cast<Eigen::Index>(n)) / adjoint.volumes_m3[j];
+      s.mean_error[n] = (dual.bound(j, static_cast<Eigen::Index>(n)) + std::sqrt(adjoint.volumes_m3[j]) * bolus_tail_norm) /
+                        adjoint.volumes_m3[j];
   }
 }
 
@@ -255,7 +268,7 @@ QueryResult RouteEvaluator::evaluate_adjoint_outputs(const Query& q, std::chrono
   res.initial_error = nan;       // no a0: the field is not computed
   if (q.estimate) {
     res.estimated = true;
-    take_adjoint_bounds(res, m.injection->dual, dual, q.dose);
+    take_adjoint_bounds(res, m.injection->dual, dual, q.dose, ic.tail_norm);
     set_cv_bounds(res, cv_index);
     res.field_l2_norm = res.field_l2_error = res.relative_field_error = nan;
   }
@@ -312,7 +325,8 @@ ReducedSource injection_source(const RouteModel& m, const InjectionProjector& pr
   ReducedSource src;
   src.bolus = projector.project(q.location_m, q.dose);
   src.a0 = src.bolus.reduced;
-  res.initial_error = std::sqrt(std::max(0.0, src.bolus.norm_squared - src.a0.squaredNorm()));
+  // ||c0 - Phi a0|| for the bolus on its core (Phi M-orthonormal), plus the core's distance to the full bolus
+  res.initial_error = std::sqrt(std::max(0.0, src.bolus.norm_squared - src.a0.squaredNorm())) + src.bolus.tail_norm;
   if (outside_injection_box(m.trained, q.location_m))
     res.warnings.push_back("injection location outside the box of the training locations");
   return src;
@@ -428,7 +442,7 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
     out.enriched = solve_enriched_injection(*enrichment, fc.Mr, fc.Ar, ic.dofs, ic.values, q.enrichment_vectors, t,
                                             q.estimate && fc.has_residual ? &fc.gram : nullptr);
     res.enriched = true;
-    res.initial_error = 0.0;  // c0 is in the enriched space
+    res.initial_error = ic.tail_norm;  // c0 on its core is in the enriched space
   }
   // the state at t = 0 is the bolus itself, known exactly, so the field shows it rather than
   // its projection Phi a0 (the t = 0 term would otherwise dominate the field error of an
@@ -450,7 +464,7 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
     } else {
       const AdjointOutputs h = evaluate_output_adjoint(inj.handover, ic.dofs, ic.values);
       a1 = h.value.rightCols(1);
-      out.a1_bound = h.bound.rightCols(1).norm();
+      out.a1_bound = h.bound.rightCols(1).norm() + ic.tail_norm;  // |Phi^T M S d| <= ||d||_M
     }
     out.t_from_1.assign(t.begin() + 1, t.end());
     for (double& s : out.t_from_1) s -= t[1];
@@ -531,7 +545,7 @@ void estimate_errors(const RouteModel& m, const Flow& fc, const ReducedSource& s
   // each estimator has its own leave-one-out calibration (offline/route_training.hpp leave_one_out)
   const double cal = res.enriched ? e.enriched_calibration : e.calibration;
   Eigen::VectorXd field_delta = cal * delta;
-  if (res.exact_initial) field_delta(0) = 0.0;
+  if (res.exact_initial) field_delta(0) = src.bolus.tail_norm;  // c0 on its core, against the full bolus
   res.stability_s = fc.gamma;
   res.field_error.assign(field_delta.data(), field_delta.data() + N);
   double err2 = 0.0;
@@ -559,7 +573,7 @@ void estimate_errors(const RouteModel& m, const Flow& fc, const ReducedSource& s
     for (Eigen::Index n = 0; n < N; ++n)
       res.outputs[j].mean_error[n] = vol > 0.0 ? dn * delta(n) / vol : std::numeric_limits<double>::quiet_NaN();
   }
-  if (res.adjoint_outputs) take_adjoint_bounds(res, m.injection->dual, inj.dual, q.dose);
+  if (res.adjoint_outputs) take_adjoint_bounds(res, m.injection->dual, inj.dual, q.dose, src.bolus.tail_norm);
   set_cv_bounds(res, cv_index);
 }
 }  // namespace

@@ -1,6 +1,7 @@
 // The dense kernels of the reduced models (la/dense_kernels.hpp): the run-time choice agrees
 // with the baseline build to round-off, on blocks with leading dimensions as the callers pass
-// them, and the triangular product reads only the upper triangle.
+// them, and the triangular product reads only the upper triangle; the gathered combination
+// equals the plain sum and agrees with the baseline to the bit.
 #include "aqueous/common/error.hpp"
 #include "aqueous/la/dense_kernels.hpp"
 
@@ -65,6 +66,32 @@ TEST(DenseKernels, ProductsAgreeWithTheBaselineOnBlocks) {
   Eigen::MatrixXd C(2, 2);
   EXPECT_THROW(dense_product(Eigen::MatrixXd::Zero(2, 3), Eigen::MatrixXd::Zero(2, 2), C), InputError);
   EXPECT_THROW(upper_triangular_product(Eigen::MatrixXd::Zero(2, 3), Eigen::MatrixXd::Zero(3, 2), C), InputError);
+}
+
+TEST(DenseKernels, GatheredCombinationIsTheSumOfTheWeightedColumnsInBothBuilds) {
+  std::mt19937 gen(5);
+  const Eigen::MatrixXd X = random_matrix(413, 900, gen);
+  for (int n_columns : {0, 1, 3, 4, 7, 250}) {
+    std::vector<int> columns;
+    for (int m = 0; m < n_columns; ++m) columns.push_back(static_cast<int>((m * 37 + 11) % X.cols()));
+    const Eigen::VectorXd w = random_matrix(n_columns, 1, gen);
+    Eigen::VectorXd plain = Eigen::VectorXd::Zero(X.rows());
+    for (int m = 0; m < n_columns; ++m) plain += w(m) * X.col(columns[m]);
+    Eigen::VectorXd y = Eigen::VectorXd::Constant(2, 9.0), y0;  // resized and overwritten
+    gathered_combination(X, columns, w, y);
+    gathered_combination_baseline(X, columns, w, y0);
+    ASSERT_EQ(y.size(), X.rows());
+    EXPECT_LE((y - plain).norm(), 1e-13 * (1.0 + plain.norm())) << n_columns;
+    EXPECT_EQ((y - y0).cwiseAbs().maxCoeff(), 0.0) << n_columns;  // the same arithmetic, no FMA
+  }
+  // a block of a larger matrix: the leading dimension is the larger one's
+  const Eigen::VectorXd w = Eigen::VectorXd::Constant(2, 0.5);
+  Eigen::VectorXd y;
+  gathered_combination(X.topRows(10), {3, 800}, w, y);
+  EXPECT_LE((y - 0.5 * (X.col(3) + X.col(800)).head(10)).norm(), 1e-15 * y.norm());
+  EXPECT_THROW(gathered_combination(X, {900}, Eigen::VectorXd::Ones(1), y), InputError);
+  EXPECT_THROW(gathered_combination(X, {-1}, Eigen::VectorXd::Ones(1), y), InputError);
+  EXPECT_THROW(gathered_combination(X, {1, 2}, Eigen::VectorXd::Ones(1), y), InputError);
 }
 
 }  // namespace

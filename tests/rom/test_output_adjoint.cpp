@@ -227,7 +227,10 @@ TEST(RomInjectionEnrichment, EnrichedFieldIsFarCloserAndTheEstimateBoundsIt) {
                 tb.relative_field_error, b.relative_field_error, b.relative_field_error / tb.relative_field_error, worst,
                 b.solve_s * 1e3);
     EXPECT_LT(tb.relative_field_error, 0.7 * ta.relative_field_error);  // measured 0.47x and 0.65x
-    EXPECT_LE(tb.field_error[0], 1e-10 * std::sqrt(full.col(0).dot(s.ops.mass * full.col(0))));  // c0 exact
+    // c0 (on the evaluator's core of 4.5 R) is in the enriched space: what is left at t = 0 is the
+    // core's distance to the full bolus, which the estimate holds
+    EXPECT_LE(tb.field_error[0], 1e-7 * std::sqrt(full.col(0).dot(s.ops.mass * full.col(0))));
+    EXPECT_LE(tb.field_error[0], b.field_error[0]);
     EXPECT_GE(b.relative_field_error, tb.relative_field_error);  // the estimate is above the true error
     EXPECT_LE(worst, 1.0);                                       // at every output time
     // the enriched field's mass equals the adjoint's (exact) fluid mass to the field error

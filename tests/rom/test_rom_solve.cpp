@@ -110,6 +110,41 @@ TEST(RomSources, LocalInjectionInitialConditionEqualsGlobal) {
   EXPECT_THROW(tiny_bolus.project(Eigen::Vector3d(0.55, 0.55, 0.55), dose), InputError);  // unresolved
 }
 
+TEST(RomSources, BolusOnACoreKnowsItsDistanceToTheFullBolus) {
+  const test::BoxTransport box(10, 1.0, 0.7, 0.01);
+  const rom::SparseMatrix& M = box.op->mass();
+  const Eigen::MatrixXd Phi = random_m_orthonormal(M, 20, 5);
+  const rom::MeshData mesh = rom::mesh_data(box.mesh);
+  const double R = 0.08, dose = 3.0;
+  const rom::InjectionProjector full(mesh, M, Phi, R);
+  const Eigen::Vector3d x0(0.3, 0.41, 0.52);
+  const Eigen::VectorXd c0 = physics::injection_bolus(*box.op, x0, R, dose);
+  EXPECT_EQ(full.project(x0, dose).tail_norm, 0.0);
+  double previous = 0.0;
+  for (double core : {4.5, 3.0, 2.0}) {
+    const rom::InjectionProjector proj(mesh, M, Phi, R, core);
+    const rom::InjectionProjector::Result r = proj.project(x0, dose);
+    Eigen::VectorXd c_core = Eigen::VectorXd::Zero(c0.size());
+    for (std::size_t m = 0; m < r.dofs.size(); ++m) c_core(r.dofs[m]) = r.values(static_cast<Eigen::Index>(m));
+    const Eigen::VectorXd d = c0 - c_core;
+    const double distance = std::sqrt(d.dot(M * d)), c0_norm = std::sqrt(c0.dot(M * c0));
+    const double tail_mass = c0.dot(M * Eigen::VectorXd::Ones(c0.size())) - c_core.dot(M * Eigen::VectorXd::Ones(c0.size()));
+    std::printf("bolus core %.1f R: %d vertices, ||c0 - c0_core||_M / ||c0||_M = %.2e, bound %.2e; tail %.2e of the dose\n",
+                core, r.n_local, distance / c0_norm, r.tail_norm / c0_norm, r.tail_mass_fraction);
+    EXPECT_LE(distance, r.tail_norm);                  // a bound ...
+    EXPECT_LE(r.tail_norm, 3.0 * distance);            // ... and not a loose one
+    EXPECT_GT(r.tail_norm, previous);                  // the smaller the core, the larger
+    EXPECT_NEAR(tail_mass, 0.0, 1e-12 * dose);         // the core bolus keeps the dose
+    EXPECT_NEAR(r.norm_squared, c_core.dot(M * c_core), 1e-12 * r.norm_squared);
+    EXPECT_LT((r.reduced - Phi.transpose() * (M * c_core)).norm(), 1e-12 * r.reduced.norm());
+    // the M-projection of c0 differs from that of the core bolus by at most the bound (Bessel)
+    EXPECT_LE((Phi.transpose() * (M * d)).norm(), r.tail_norm);
+    previous = r.tail_norm;
+  }
+  EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 0.5), InputError);
+  EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 7.0), InputError);
+}
+
 TEST(RomSolve, ModalAndExponentialPathsAgreeAlsoAtResonance) {
   std::mt19937 gen(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -349,10 +349,11 @@ TEST(RomTrain, InjectionTransientModesJoinTheBasisAndCutTheUnseenError) {
     const Comparison a = compare(ev_plain, q, full, b);
     const Comparison c = compare(ev_enriched, q, full, b);
     EXPECT_LT(c.truth.relative_field_error, 0.25 * a.truth.relative_field_error);  // measured 0.08x, 0.12x
-    // the field at t = 0 is the bolus itself (QueryResult::exact_initial), not its projection
+    // the field at t = 0 is the bolus itself (QueryResult::exact_initial), not its projection: on
+    // the evaluator's core of 4.5 R, whose distance to the full bolus (~1e-8 here) is the estimate
     EXPECT_TRUE(c.result.exact_initial);
-    EXPECT_LE(c.truth.field_error[0], 1e-12 * std::sqrt(full.col(0).dot(b.ops.mass * full.col(0))));
-    EXPECT_EQ(c.result.field_error[0], 0.0);
+    EXPECT_LE(c.truth.field_error[0], c.result.field_error[0]);
+    EXPECT_LE(c.result.field_error[0], 1e-7 * std::sqrt(full.col(0).dot(b.ops.mass * full.col(0))));
     const Comparison h = compare(ev_handover, q, full, b);
     ASSERT_TRUE(h.result.handover);
     EXPECT_FALSE(c.result.handover);
