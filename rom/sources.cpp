@@ -161,7 +161,8 @@ std::vector<int> InjectionProjector::vertices_near(const Eigen::Vector3d& x, dou
   return out;
 }
 
-InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0, double dose, bool reduce) const {
+InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0, double dose, bool reduce,
+                                                       double reduce_core_radii) const {
   if (!(dose > 0.0)) throw InputError("dose must be positive, got " + std::to_string(dose));
   Result res;
   res.cell = locate(x0);
@@ -192,34 +193,80 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
     }
   }
   res.n_local = static_cast<int>(local.size());
-  Eigen::VectorXd g(local.size());
-  for (std::size_t m = 0; m < local.size(); ++m) g(m) = std::exp(-(mesh_.vertices[local[m]] - x0).squaredNorm() / r2);
+  Eigen::VectorXd g(local.size()), d2(local.size());
+  for (std::size_t m = 0; m < local.size(); ++m) {
+    d2(m) = (mesh_.vertices[local[m]] - x0).squaredNorm();
+    g(m) = std::exp(-d2(m) / r2);
+  }
   if (g.size() == 0 || g.maxCoeff() < 1e-3)
     throw InputError("injection radius " + std::to_string(radius_ * 1e3) +
                      " mm is not resolved by the mesh (no node within 2.6 radii of the centre)");
-  double integral = 0.0, norm2 = 0.0;
-  // g on all vertices (zero off the local set) for g^T M g: a dense scatter is cheaper
-  // than searching the local list for every matrix entry
+  // g on all vertices (zero off the set) for g^T M g over a set: a dense scatter is cheaper
+  // than searching the set for every matrix entry
   Eigen::VectorXd g_all = Eigen::VectorXd::Zero(mass_.cols());
-  for (std::size_t m = 0; m < local.size(); ++m) g_all(local[m]) = g(m);
-  for (std::size_t m = 0; m < local.size(); ++m) {
-    const int i = local[m];
-    integral += lumped_(i) * g(m);
-    double row = 0.0;  // (M g)_i over the local block (M symmetric: column i holds row i)
-    for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) row += it.value() * g_all(it.row());
-    norm2 += g(m) * row;
+  const auto sums = [&](const std::vector<int>& set, const Eigen::VectorXd& gs, double& integral, double& norm2) {
+    for (std::size_t m = 0; m < set.size(); ++m) g_all(set[m]) = gs(m);
+    integral = norm2 = 0.0;
+    for (std::size_t m = 0; m < set.size(); ++m) {
+      const int i = set[m];
+      integral += lumped_(i) * gs(m);
+      double row = 0.0;  // (M g)_i over the set (M symmetric: column i holds row i)
+      for (SparseMatrix::InnerIterator it(mass_, i); it; ++it) row += it.value() * g_all(it.row());
+      norm2 += gs(m) * row;
+    }
+  };
+  // ||c0_full - c0_core||_M <= s_full ||g_tail||_{M_L} + (s_core - s_full) ||g_core||_M (file comment)
+  const auto distance_to_full = [&](double core_integral, double core_norm2, double out_integral, double out_norm2) {
+    const double scale = dose / core_integral, scale_full = dose / (core_integral + out_integral);
+    return out_integral > 0.0 ? scale_full * std::sqrt(out_norm2) + (scale - scale_full) * std::sqrt(std::max(0.0, core_norm2))
+                              : 0.0;
+  };
+  double integral = 0.0, norm2 = 0.0;
+  // a0 on a smaller core first (g_all then holds it only), its tail: the rest of the core and beyond
+  std::vector<int> inner;
+  Eigen::VectorXd g_inner;
+  double inner_integral = 0.0, inner_norm2 = 0.0, inner_out_integral = tail_integral, inner_out_norm2 = tail_norm2;
+  const bool smaller = reduce && reduce_core_radii > 0.0 && reduce_core_radii < core_;
+  if (smaller) {
+    if (!(reduce_core_radii >= 1.0)) throw InputError("injection: a0 core below 1 radius");
+    const double inner2 = reduce_core_radii * reduce_core_radii * r2;
+    std::vector<double> gi;
+    for (std::size_t m = 0; m < local.size(); ++m) {
+      if (d2(static_cast<Eigen::Index>(m)) <= inner2) {
+        inner.push_back(local[m]);
+        gi.push_back(g(static_cast<Eigen::Index>(m)));
+      } else {
+        inner_out_integral += lumped_(local[m]) * g(static_cast<Eigen::Index>(m));
+        inner_out_norm2 += lumped_(local[m]) * g(static_cast<Eigen::Index>(m)) * g(static_cast<Eigen::Index>(m));
+      }
+    }
+    g_inner = Eigen::Map<const Eigen::VectorXd>(gi.data(), static_cast<Eigen::Index>(gi.size()));
+    if (inner.empty()) throw InputError("injection: no vertex within the a0 core");
+    sums(inner, g_inner, inner_integral, inner_norm2);
   }
+  sums(local, g, integral, norm2);
   const double scale = dose / integral;
-  if (reduce) {
-    la::gathered_combination(mass_basis_t_, local, g, res.reduced);
-    res.reduced *= scale;
-  }
   res.norm_squared = norm2 * scale * scale;
   res.values = scale * g;
   if (tail_integral > 0.0) {
-    const double scale_full = dose / (integral + tail_integral);
     res.tail_mass_fraction = tail_integral / (integral + tail_integral);
-    res.tail_norm = scale_full * std::sqrt(tail_norm2) + (scale - scale_full) * std::sqrt(std::max(0.0, norm2));
+    res.tail_norm = distance_to_full(integral, norm2, tail_integral, tail_norm2);
+  }
+  if (reduce) {
+    // ||c0_full - Phi a0|| <= ||c0_core - Phi a0|| + ||c0_full - c0_core||, the first by Phi's M-orthonormality
+    if (smaller) {
+      const double s = dose / inner_integral;
+      la::gathered_combination(mass_basis_t_, inner, g_inner, res.reduced);
+      res.reduced *= s;
+      res.projection_error = std::sqrt(std::max(0.0, inner_norm2 * s * s - res.reduced.squaredNorm())) +
+                             distance_to_full(inner_integral, inner_norm2, inner_out_integral, inner_out_norm2);
+      res.n_reduced = static_cast<int>(inner.size());
+    } else {
+      la::gathered_combination(mass_basis_t_, local, g, res.reduced);
+      res.reduced *= scale;
+      res.projection_error = std::sqrt(std::max(0.0, res.norm_squared - res.reduced.squaredNorm())) + res.tail_norm;
+      res.n_reduced = res.n_local;
+    }
   }
   res.dofs = std::move(local);
   return res;

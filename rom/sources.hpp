@@ -72,10 +72,15 @@ public:
     Eigen::VectorXd values;      ///< c0 at them (zero elsewhere)
     double tail_mass_fraction = 0.0;  ///< of the full bolus, on the support outside the core
     double tail_norm = 0.0;           ///< bound of ||c0_full - c0||_M (file comment); 0 without a core
+    double projection_error = 0.0;    ///< bound of ||c0_full - Phi a0||_M (Phi M-orthonormal)
+    int n_reduced = 0;                ///< vertices of a0's sum
   };
   /// @param[in] reduce  false: skip a0 = Phi^T M c0 (the r x support sum; Result::reduced empty)
+  /// @param[in] reduce_core_radii  > 0 and below the core: a0 of the bolus on this smaller core (a
+  ///   caller that needs a0 for the estimate only, where its distance to the full bolus, in
+  ///   projection_error, is far below the projection error itself)
   /// @throws InputError naming the location if x0 is outside the mesh or the bolus is unresolved
-  Result project(const Eigen::Vector3d& x0_m, double dose, bool reduce = true) const;
+  Result project(const Eigen::Vector3d& x0_m, double dose, bool reduce = true, double reduce_core_radii = 0.0) const;
   /// Cell containing x (-1 if none), tolerance relative to the cell size.
   int locate(const Eigen::Vector3d& x_m, double tolerance = 1e-9) const;
   double radius_m() const { return radius_; }

@@ -34,6 +34,11 @@ constexpr double kFieldTruncation = 1e-12;
 /// already raise the CV bound fourfold.
 constexpr double kBolusCoreRadii = 4.5;
 
+/// a0 where it serves the estimate of [t_0, t_1] only (InjectionPlan): the bolus on 3 R, whose
+/// distance to the full bolus (~6e-4 of its norm, coarse eye) adds to a projection error of
+/// 10-20 %, from a sum over 5-10 times fewer vertices.
+constexpr double kInitialProjectionCoreRadii = 3.0;
+
 std::vector<double> trapezoid(const std::vector<double>& t) { return trapezoid_weights(t); }
 
 std::string number(double v) {
@@ -319,14 +324,14 @@ struct ReducedSource {
   InjectionProjector::Result bolus; ///< injection: c0 on its support, a0 = Phi^T M c0
 };
 
-/// Injection: the bolus c0 at the query's point, projected (sources.hpp).
+/// Injection: the bolus c0 at the query's point, projected (sources.hpp); a0 on a core of
+/// a0_core_radii (0: the bolus' own core).
 ReducedSource injection_source(const RouteModel& m, const InjectionProjector& projector, const Query& q,
-                               QueryResult& res) {
+                               double a0_core_radii, QueryResult& res) {
   ReducedSource src;
-  src.bolus = projector.project(q.location_m, q.dose);
+  src.bolus = projector.project(q.location_m, q.dose, true, a0_core_radii);
   src.a0 = src.bolus.reduced;
-  // ||c0 - Phi a0|| for the bolus on its core (Phi M-orthonormal), plus the core's distance to the full bolus
-  res.initial_error = std::sqrt(std::max(0.0, src.bolus.norm_squared - src.a0.squaredNorm())) + src.bolus.tail_norm;
+  res.initial_error = src.bolus.projection_error;  // ||c0 - Phi a0||_M
   if (outside_injection_box(m.trained, q.location_m))
     res.warnings.push_back("injection location outside the box of the training locations");
   return src;
@@ -367,19 +372,20 @@ ReducedSource release_source(const RouteModel& m, const Query& q, QueryResult& r
 }
 
 /// Fluid, retention, cleared, created and in-source mass, the outputs and their means from the
-/// trajectory's coordinates zeta; the mass-balance error.
+/// trajectory's coordinates zeta; the mass-balance error. zeta may hold the leading output times
+/// only (the adjoint's outputs fill the others, InjectionPlan): the series are sized for all.
 void trajectory_outputs(const RouteModel& m, const Flow& fc, const ReducedSource& src, const Query& q,
                         const Eigen::MatrixXd& zeta, QueryResult& res) {
   const std::vector<double>& t = q.times_s;
-  const Eigen::Index N = static_cast<Eigen::Index>(t.size());
+  const Eigen::Index N_all = static_cast<Eigen::Index>(t.size()), N = zeta.cols();
   res.times_s = t;
   Eigen::MatrixXd Y(fc.functionals.rows(), zeta.cols());  // fluid and outputs
   la::dense_product(fc.functionals, zeta, Y);
-  res.fluid.resize(N);
-  res.retention.resize(N);
-  res.cleared.resize(N);
-  res.in_source.assign(N, 0.0);
-  res.created.resize(N);
+  res.fluid.resize(N_all);
+  res.retention.resize(N_all);
+  res.cleared.resize(N_all);
+  res.in_source.assign(N_all, 0.0);
+  res.created.assign(N_all, 0.0);
   const bool release = !src.releases.empty();
   const double cleared_b = release ? fc.cleared_p.dot(src.releases[0].load) : 0.0;
   const double created_b = release ? fc.created_p.dot(src.releases[0].load) : 0.0;
@@ -397,8 +403,8 @@ void trajectory_outputs(const RouteModel& m, const Flow& fc, const ReducedSource
   for (std::size_t j = 0; j < m.outputs.size(); ++j) {
     OutputSeries s;
     s.name = m.outputs[j].name;
-    s.value.resize(N);
-    s.mean.resize(N);
+    s.value.resize(N_all);
+    s.mean.resize(N_all);
     const double vol = m.outputs[j].volume_m3;
     for (Eigen::Index n = 0; n < N; ++n) {
       s.value[n] = Y(1 + static_cast<Eigen::Index>(j), n);
@@ -406,6 +412,57 @@ void trajectory_outputs(const RouteModel& m, const Flow& fc, const ReducedSource
     }
     res.outputs.push_back(std::move(s));
   }
+}
+
+/// Which of the injection's exact pieces a query uses, decided before its trajectory: the
+/// outputs from the output adjoint, the enriched field, the exact c0 at t = 0, the hand-over to
+/// the exact projection of c(t_1) (each where the model has its data and the query is at the
+/// trained flow).
+struct InjectionPlan {
+  bool dual = false;           ///< fluid and outputs from the output adjoint (output_adjoint.hpp)
+  bool enriched = false;       ///< the field in span(Phi, c0) (injection_enrichment.hpp)
+  bool exact_initial = false;  ///< c(t_0) = c0 (QueryResult::exact_initial)
+  bool handover = false;       ///< the trajectory from a(t_1) (QueryResult::handover)
+  bool dual_has_all = false;   ///< the adjoint holds the fluid and every output
+  /// With all outputs from the adjoint and the hand-over, Phi a0's trajectory is needed on
+  /// [t_0, t_1] only (its residual there); conservative form, so the created mass is zero.
+  bool a0_until_t1(const Flow& fc) const {
+    return dual && dual_has_all && handover && fc.form == AdvectionForm::conservative;
+  }
+};
+
+/// @param[in] src  the projected bolus; before it exists (nullptr), an enrichment the query asks for
+///   and the model has counts as used (it is dropped where c0 turns out to lie in span(Phi))
+InjectionPlan plan_injection(const RouteModel& m, const InjectionEnrichment* enrichment, const Flow& fc,
+                             const ReducedSource* src, const Query& q, QueryResult& res) {
+  const InjectionModel& inj = *m.injection;
+  const std::vector<double>& t = q.times_s;
+  const Eigen::Index N = static_cast<Eigen::Index>(t.size());
+  InjectionPlan plan;
+  plan.dual = !inj.dual.empty() && fc.reference && inj.dual.matches_times(t);
+  plan.dual_has_all = plan.dual && inj.dual.index_of("fluid") >= 0;
+  for (const auto& o : m.outputs) plan.dual_has_all = plan.dual_has_all && inj.dual.index_of(o.name) >= 0;
+  if (src && q.enrich_field && !enrichment)
+    res.warnings.push_back("field enrichment requested but the model has no enrichment data (retrain): plain field");
+  else if (src && q.enrich_field && !fc.reference)
+    res.warnings.push_back("field enrichment is available at the trained flow only: plain field");
+  plan.enriched = q.enrich_field && enrichment && fc.reference &&
+                  (!src || res.initial_error > src->bolus.tail_norm + 1e-10 * std::sqrt(src->bolus.norm_squared));
+  // the state at t = 0 is the bolus itself, known exactly, so the field shows it rather than
+  // its projection Phi a0 (the t = 0 term would otherwise dominate the field error of an
+  // unseen point, docs/rom.md); the Galerkin trajectory for t > 0 is unchanged
+  plan.exact_initial = !plan.enriched && t[0] == 0.0;
+  // ... and from t_1 on the trajectory starts from the exact projection a(t_1) = Phi^T M c(t_1),
+  // a local sum over c0's support with the adjoint of the basis coefficients (handover): the
+  // bolus' passage in [0, t_1] is what the basis represents worst (docs/rom.md).
+  // The handover time is the adjoint's last (older files also hold t_0 = 0).
+  const bool adjoint_handover = !inj.handover.empty() && N >= 2 &&
+                                std::abs(inj.handover.times_s.back() - t[1]) <= 1e-9 * t[1] &&
+                                static_cast<int>(inj.handover.names.size()) == m.rank();
+  // (only the field and its estimate use it: a query for the outputs alone skips it)
+  plan.handover = plan.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover) &&
+                  (q.estimate || q.keep_states);
+  return plan;
 }
 
 /// What the injection adds to the Galerkin trajectory of its initial state.
@@ -417,47 +474,26 @@ struct InjectionField {
   double a1_bound = 0.0;          ///< ||a(t_1) error||_2 from the adjoint's truncation
 };
 
-/// Injection: the outputs from the output adjoint, the enriched field, the exact c0 at t = 0
-/// and the hand-over to the exact projection of c(t_1), each where the model has its data
-/// and the query is at the trained flow.
+/// Injection: the pieces of the plan (outputs from the output adjoint, the enriched field, the
+/// hand-over trajectory from t_1).
 InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* enrichment, const Flow& fc,
-                               const ReducedSource& src, const Query& q, QueryResult& res) {
+                               const ReducedSource& src, const Query& q, const InjectionPlan& plan, QueryResult& res) {
   const InjectionModel& inj = *m.injection;
   const std::vector<double>& t = q.times_s;
-  const Eigen::Index N = static_cast<Eigen::Index>(t.size());
   const InjectionProjector::Result& ic = src.bolus;
   InjectionField out;
-  // at the reference flow and the trained times: fluid and outputs exactly from the output
-  // adjoint (output_adjoint.hpp) instead of the POD model
-  if (!inj.dual.empty() && fc.reference && inj.dual.matches_times(t)) {
+  if (plan.dual) {
     out.dual = evaluate_output_adjoint(inj.dual, ic.dofs, ic.values);
     take_adjoint_outputs(res, inj.dual, out.dual, q.dose);
   }
-  // at the reference flow: the field in span(Phi, c0) (injection_enrichment.hpp)
-  if (q.enrich_field && !enrichment)
-    res.warnings.push_back("field enrichment requested but the model has no enrichment data (retrain): plain field");
-  else if (q.enrich_field && !fc.reference)
-    res.warnings.push_back("field enrichment is available at the trained flow only: plain field");
-  if (q.enrich_field && enrichment && fc.reference && res.initial_error > 1e-10 * std::sqrt(ic.norm_squared)) {
+  if (plan.enriched) {
     out.enriched = solve_enriched_injection(*enrichment, fc.Mr, fc.Ar, ic.dofs, ic.values, q.enrichment_vectors, t,
                                             q.estimate && fc.has_residual ? &fc.gram : nullptr);
     res.enriched = true;
     res.initial_error = ic.tail_norm;  // c0 on its core is in the enriched space
   }
-  // the state at t = 0 is the bolus itself, known exactly, so the field shows it rather than
-  // its projection Phi a0 (the t = 0 term would otherwise dominate the field error of an
-  // unseen point, docs/rom.md); the Galerkin trajectory for t > 0 is unchanged
-  res.exact_initial = !res.enriched && t[0] == 0.0;
-  // ... and from t_1 on the trajectory starts from the exact projection a(t_1) = Phi^T M c(t_1),
-  // a local sum over c0's support with the adjoint of the basis coefficients (handover): the
-  // bolus' passage in [0, t_1] is what the basis represents worst (docs/rom.md).
-  // The handover time is the adjoint's last (older files also hold t_0 = 0).
-  const bool adjoint_handover = !inj.handover.empty() && N >= 2 &&
-                                std::abs(inj.handover.times_s.back() - t[1]) <= 1e-9 * t[1] &&
-                                static_cast<int>(inj.handover.names.size()) == m.rank();
-  // (only the field and its estimate use it: a query for the outputs alone skips it)
-  if (res.exact_initial && fc.reference && N >= 2 && (q.handover_coefficients || adjoint_handover) &&
-      (q.estimate || q.keep_states)) {
+  res.exact_initial = plan.exact_initial;
+  if (plan.handover) {
     Eigen::VectorXd a1;
     if (q.handover_coefficients) {
       a1 = *q.handover_coefficients;
@@ -486,26 +522,31 @@ Eigen::MatrixXd field_states(const RouteModel& m, const Flow& fc, const Eigen::M
   };
   if (res.enriched) return inj.enriched.phi_coefficients;
   if (!res.handover) return states(zeta);
-  Eigen::MatrixXd A(m.rank(), zeta.cols());
+  Eigen::MatrixXd A(m.rank(), inj.zeta_handover.cols() + 1);  // zeta may end at t_1 (InjectionPlan)
   A.col(0) = fc.propagator->coordinate_map() * zeta.col(0);
-  A.rightCols(zeta.cols() - 1) = states(inj.zeta_handover);
+  A.rightCols(inj.zeta_handover.cols()) = states(inj.zeta_handover);
   return A;
 }
 
-/// ||a(t_n)||^2 of field_states without forming them (the field norm of a query that keeps no
-/// states): from the triangular factor of V_R, the same truncation, equal to round-off. Not
-/// for an enriched field (its solution has its own norms).
-Eigen::VectorXd field_state_squared_norms(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
-                                          const QueryResult& res) {
+/// ||c(t_n)||_M^2 of the field shown, for a query that keeps no states: ||a(t_n)||^2 of
+/// field_states without forming them, from the triangular factor of V_R, the same truncation,
+/// equal to round-off; at t_0 the bolus' own norm where the field shows it. Not for an enriched
+/// field (its solution has its own norms).
+Eigen::VectorXd field_squared_norms(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
+                                    const ReducedSource& src, const QueryResult& res) {
   assert(!res.enriched);
   const LtiPropagator& p = *fc.propagator;
   const auto norms = [&](const Eigen::MatrixXd& z) {
     return truncated_norms(p.coordinate_map_factor(), p.coordinate_map_column_norms(), z, kFieldTruncation).squared_norm;
   };
-  const Eigen::Index N = zeta.cols();
-  if (!res.handover) return norms(zeta);
+  if (!res.handover) {
+    Eigen::VectorXd out = norms(zeta);
+    if (res.exact_initial) out(0) = src.bolus.norm_squared;
+    return out;
+  }
+  const Eigen::Index N = inj.zeta_handover.cols() + 1;
   Eigen::VectorXd out(N);
-  out(0) = (p.coordinate_map() * zeta.col(0)).squaredNorm();
+  out(0) = res.exact_initial ? src.bolus.norm_squared : (p.coordinate_map() * zeta.col(0)).squaredNorm();
   out.tail(N - 1) = norms(inj.zeta_handover);
   return out;
 }
@@ -590,34 +631,38 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
     if (fc.reference && fc.form == AdvectionForm::conservative && all) return evaluate_adjoint_outputs(q, start);
   }
   QueryResult res;
-  const ReducedSource src = injection ? injection_source(m, *injection_, q, res) : release_source(m, q, res);
   const Flow& fc = flow(q);
+  InjectionPlan plan = injection ? plan_injection(m, enrichment_, fc, nullptr, q, res) : InjectionPlan{};
+  // where Phi a0 serves the estimate on [t_0, t_1] only, a0 of the bolus on a smaller core will do
+  const double a0_core = plan.a0_until_t1(fc) && !q.enrich_field ? kInitialProjectionCoreRadii : 0.0;
+  const ReducedSource src = injection ? injection_source(m, *injection_, q, a0_core, res) : release_source(m, q, res);
+  if (injection) plan = plan_injection(m, enrichment_, fc, &src, q, res);
   if (!fc.reference) res.warnings.push_back("flow or diffusivity differs from the reference the model was trained at");
 
   const std::vector<double>& t = q.times_s;
   const Eigen::Index N = static_cast<Eigen::Index>(t.size());
-  const Eigen::MatrixXd zeta = fc.propagator->coordinates(src.a0, src.releases, t);
+  const std::vector<double> t_a0 = plan.a0_until_t1(fc) ? std::vector<double>(t.begin(), t.begin() + 2) : t;
+  const Eigen::MatrixXd zeta = fc.propagator->coordinates(src.a0, src.releases, t_a0);
   trajectory_outputs(m, fc, src, q, zeta, res);
   warn_if_unbalanced(res);
-  const InjectionField inj = injection ? injection_field(m, enrichment_, fc, src, q, res) : InjectionField{};
+  const InjectionField inj = injection ? injection_field(m, enrichment_, fc, src, q, plan, res) : InjectionField{};
   const std::vector<int> cv_index = cv_indices(m);
   set_cv(res, cv_index);
 
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   // (the field norm only scales the field estimate: an outputs-only query skips it)
   if ((q.field && q.estimate && fc.has_residual) || q.keep_states) {
-    Eigen::VectorXd a2;  // ||a(t_n)||^2 of the Galerkin field (an enriched one has its own)
+    Eigen::VectorXd c2;  // ||c(t_n)||_M^2 of the field shown (an enriched one has its own)
     if (q.keep_states) {
       A = field_states(m, fc, zeta, inj, res);
-      a2 = A.colwise().squaredNorm().transpose();
+      c2 = A.colwise().squaredNorm().transpose();
+      if (res.exact_initial) c2(0) = src.bolus.norm_squared;
     } else if (!res.enriched) {
-      a2 = field_state_squared_norms(fc, zeta, inj, res);
+      c2 = field_squared_norms(fc, zeta, inj, src, res);
     }
     const std::vector<double> w = trapezoid(t);
     double norm2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n)
-      norm2 += w[n] * (res.enriched ? inj.enriched.norm_squared(n)
-                                    : (n == 0 && res.exact_initial ? src.bolus.norm_squared : a2(n)));
+    for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * (res.enriched ? inj.enriched.norm_squared(n) : c2(n));
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) estimate_errors(m, fc, src, inj, q, zeta, cv_index, res);

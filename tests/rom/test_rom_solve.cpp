@@ -141,6 +141,20 @@ TEST(RomSources, BolusOnACoreKnowsItsDistanceToTheFullBolus) {
     EXPECT_LE((Phi.transpose() * (M * d)).norm(), r.tail_norm);
     previous = r.tail_norm;
   }
+  // a0 of the bolus on a smaller core than the values': its projection-error bound holds
+  const rom::InjectionProjector proj(mesh, M, Phi, R, 4.5);
+  for (double inner : {4.5, 3.0, 2.0}) {
+    const rom::InjectionProjector::Result r = proj.project(x0, dose, true, inner);
+    const Eigen::VectorXd e0 = c0 - Phi * r.reduced;
+    const double truth = std::sqrt(e0.dot(M * e0));
+    std::printf("a0 on %.1f R: %d of %d vertices, ||c0 - Phi a0||_M = %.4e, bound %.4e\n", inner, r.n_reduced,
+                r.n_local, truth, r.projection_error);
+    EXPECT_LE(truth, r.projection_error);
+    if (inner >= 3.0) {
+      EXPECT_LE(r.projection_error, 1.01 * truth);  // small against the projection error
+    }
+    EXPECT_EQ(r.values.size(), r.n_local);       // the values stay on the bolus' core
+  }
   EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 0.5), InputError);
   EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 7.0), InputError);
 }
