@@ -157,7 +157,6 @@ std::vector<int> InjectionProjector::vertices_near(const Eigen::Vector3d& x, dou
       for (int xx = b0[0]; xx <= b1[0]; ++xx)
         for (int i : vertex_buckets_[(static_cast<std::size_t>(z) * vertex_dims_[1] + y) * vertex_dims_[0] + xx])
           if ((mesh_.vertices[i] - x).squaredNorm() <= d2) out.push_back(i);
-  std::sort(out.begin(), out.end());
   return out;
 }
 
@@ -192,6 +191,7 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
       tail_norm2 += lumped_(i) * g * g;
     }
   }
+  std::sort(local.begin(), local.end());  // increasing, so the sums read the stored rows in order
   res.n_local = static_cast<int>(local.size());
   Eigen::VectorXd g(local.size()), d2(local.size());
   for (std::size_t m = 0; m < local.size(); ++m) {

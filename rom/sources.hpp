@@ -86,6 +86,7 @@ public:
   double radius_m() const { return radius_; }
 
 private:
+  /// The vertices within distance of x, in bucket order.
   std::vector<int> vertices_near(const Eigen::Vector3d& x, double distance) const;
 
   MeshData mesh_;

@@ -135,6 +135,36 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
     step[m] = std::exp(-lam[m] * h);
     decay[m] = std::exp(-lam[m] * times.front());
   }
+  if (K == 0 && uniform) {
+    // free decay on a uniform grid (an injection's trajectory): the same complex products as
+    // below, written on separate real and imaginary parts so the loops over the modes vectorise
+    // (the complex operator's NaN check keeps them scalar); (a + ib)(c + id) = (ac - bd) + i(ad + bc)
+    // as the operator computes it, so the coordinates are the same to the bit
+    std::vector<double> dr(M), di(M), sr(M), si(M), zr(M), zi(M), outr(M), outi(M);
+    for (std::size_t m = 0; m < M; ++m) {
+      dr[m] = decay[m].real(), di[m] = decay[m].imag();
+      sr[m] = step[m].real(), si[m] = step[m].imag();
+      zr[m] = z0(static_cast<Eigen::Index>(m)).real(), zi[m] = z0(static_cast<Eigen::Index>(m)).imag();
+    }
+    for (std::size_t n = 0; n < N; ++n) {
+      if (n > 0)
+        for (std::size_t m = 0; m < M; ++m) {
+          const double re = dr[m] * sr[m] - di[m] * si[m], im = dr[m] * si[m] + di[m] * sr[m];
+          dr[m] = re, di[m] = im;
+        }
+      for (std::size_t m = 0; m < M; ++m) {
+        outr[m] = dr[m] * zr[m] - di[m] * zi[m];
+        outi[m] = dr[m] * zi[m] + di[m] * zr[m];
+      }
+      double* column = zeta.col(static_cast<Eigen::Index>(n)).data();
+      for (std::size_t m = 0; m < M; ++m) {
+        const int c = rep_column_[m];
+        column[c] = outr[m];
+        if (rep_complex_[m]) column[c + 1] = outi[m];
+      }
+    }
+    return zeta;
+  }
   for (std::size_t n = 0; n < N; ++n) {
     const double t = times[n];
     double* column = zeta.col(static_cast<Eigen::Index>(n)).data();

@@ -27,12 +27,15 @@ std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eige
   tail.resize(N);
   prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
   if (tolerance > 0.0) {
+    Eigen::VectorXd c(r);
     for (Eigen::Index n = 0; n < N; ++n) {
-      const auto c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||, not stored
-      const double allowed = tolerance * c.sum();
-      Eigen::Index k = r;
-      double dropped = 0.0;
-      while (k > 0 && dropped + c(k - 1) <= allowed) dropped += c(--k);
+      c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||
+      const double total = c.sum(), allowed = tolerance * total;
+      // the shortest prefix whose tail total - head is within the allowance, found from the
+      // front: a decayed trajectory's prefix is a few coordinates of hundreds
+      Eigen::Index k = 0;
+      double head = 0.0;
+      while (k < r && total - head > allowed) head += c(k++);
       prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
     }
   }
