@@ -92,10 +92,7 @@ void dense_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& A, const Ei
 void upper_triangular_product_baseline(const Eigen::Ref<const Eigen::MatrixXd>& R,
                                        const Eigen::Ref<const Eigen::MatrixXd>& B, Eigen::Ref<Eigen::MatrixXd> C) {
   check_triangular(R.rows(), R.cols(), B.rows(), B.cols(), C.rows(), C.cols());
-  if (B.cols() == 1)  // a matrix-vector product: the matrix product's packing of R would cost as much again
-    C.col(0).noalias() = R.triangularView<Eigen::Upper>() * B.col(0);
-  else
-    C.noalias() = R.triangularView<Eigen::Upper>() * B;
+  C.noalias() = R.triangularView<Eigen::Upper>() * B;
 }
 
 void dense_product(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,

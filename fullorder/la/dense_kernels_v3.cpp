@@ -21,11 +21,8 @@ extern "C" __attribute__((visibility("default"))) void aqueous_dense_product_v3(
 extern "C" __attribute__((visibility("default"))) void aqueous_upper_triangular_product_v3(
     int k, int n, const double* R, int ldr, const double* B, int ldb, double* C, int ldc) {
   Map c(C, k, n, Eigen::OuterStride<>(ldc));
-  const ConstMap r(R, k, k, Eigen::OuterStride<>(ldr));
-  if (n == 1)  // a matrix-vector product: the matrix product's packing of R would cost as much again
-    c.col(0).noalias() = r.triangularView<Eigen::Upper>() * ConstMap(B, k, 1, Eigen::OuterStride<>(ldb)).col(0);
-  else
-    c.noalias() = r.triangularView<Eigen::Upper>() * ConstMap(B, k, n, Eigen::OuterStride<>(ldb));
+  c.noalias() = ConstMap(R, k, k, Eigen::OuterStride<>(ldr)).triangularView<Eigen::Upper>() *
+                ConstMap(B, k, n, Eigen::OuterStride<>(ldb));
 }
 
 extern "C" __attribute__((visibility("default"))) void aqueous_gathered_combination_v3(int rows, int n_columns,

@@ -31,11 +31,16 @@ std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eige
     for (Eigen::Index n = 0; n < N; ++n) {
       c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||
       const double total = c.sum(), allowed = tolerance * total;
-      // the shortest prefix whose tail total - head is within the allowance, found from the
-      // front: a decayed trajectory's prefix is a few coordinates of hundreds
-      Eigen::Index k = 0;
-      double head = 0.0;
-      while (k < r && total - head > allowed) head += c(k++);
+      // the shortest prefix whose tail total - head is within the allowance, searched from the
+      // previous column's: neighbouring columns' prefixes are close, and a scan from either end
+      // would cost hundreds of dependent additions where the prefix lies near the other one
+      Eigen::Index k = n > 0 ? prefix(n - 1) : r;
+      double head = c.head(k).sum();
+      if (total - head > allowed) {
+        while (k < r && total - head > allowed) head += c(k++);
+      } else {
+        while (k > 0 && total - (head - c(k - 1)) <= allowed) head -= c(--k);
+      }
       prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
     }
   }
