@@ -190,6 +190,67 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
   return zeta;
 }
 
+namespace {
+/// X <- D^T X D for a block-diagonal D given by one complex number d_m per block (a 1 x 1 block
+/// d_m real, or the 2 x 2 block [[Re d, -Im d], [Im d, Re d]] acting on (Re z, Im z)).
+void congruence_by_blocks(Eigen::MatrixXd& X, const std::vector<std::complex<double>>& d,
+                          const std::vector<int>& column, const std::vector<bool>& complex_block) {
+  const Eigen::Index r = X.rows();
+  for (std::size_t m = 0; m < d.size(); ++m) {  // X <- X D, column blocks
+    const Eigen::Index c = column[m];
+    const double dr = d[m].real(), di = d[m].imag();
+    if (!complex_block[m]) {
+      X.col(c) *= dr;
+      continue;
+    }
+    for (Eigen::Index i = 0; i < r; ++i) {
+      const double x0 = X(i, c), x1 = X(i, c + 1);
+      X(i, c) = x0 * dr + x1 * di;
+      X(i, c + 1) = x1 * dr - x0 * di;
+    }
+  }
+  for (std::size_t m = 0; m < d.size(); ++m) {  // X <- D^T X, row blocks
+    const Eigen::Index c = column[m];
+    const double dr = d[m].real(), di = d[m].imag();
+    if (!complex_block[m]) {
+      X.row(c) *= dr;
+      continue;
+    }
+    for (Eigen::Index j = 0; j < r; ++j) {
+      const double x0 = X(c, j), x1 = X(c + 1, j);
+      X(c, j) = dr * x0 + di * x1;
+      X(c + 1, j) = dr * x1 - di * x0;
+    }
+  }
+}
+}  // namespace
+
+Eigen::MatrixXd LtiPropagator::free_decay_sum(const Eigen::MatrixXd& G, double h, int steps) const {
+  if (!modal_) throw InputError("free decay sum: the reduced model has no modal coordinates");
+  if (G.rows() != rank() || G.cols() != rank()) throw InputError("free decay sum: G must be r x r");
+  if (steps < 1 || !(h >= 0.0)) throw InputError("free decay sum: steps >= 1 and h >= 0");
+  const std::size_t M = rep_.size();
+  std::vector<std::complex<double>> step(M), power(M);
+  for (std::size_t m = 0; m < M; ++m) step[m] = std::exp(-lambda_(rep_[m]) * h);
+  // S(L) = sum_{j < L} (T^j)^T G T^j: S(2L) = S(L) + (T^L)^T S(L) T^L, S(L + 1) = G + T^T S(L) T
+  Eigen::MatrixXd S = G;
+  power = step;  // T^L, L = 1
+  int top = 0;
+  while ((steps >> (top + 1)) > 0) ++top;
+  for (int bit = top - 1; bit >= 0; --bit) {
+    Eigen::MatrixXd shifted = S;
+    congruence_by_blocks(shifted, power, rep_column_, rep_complex_);
+    S += shifted;
+    for (std::size_t m = 0; m < M; ++m) power[m] *= power[m];
+    if ((steps >> bit) & 1) {
+      congruence_by_blocks(S, step, rep_column_, rep_complex_);
+      S += G;
+      for (std::size_t m = 0; m < M; ++m) power[m] *= step[m];
+    }
+  }
+  return S;
+}
+
 Eigen::MatrixXd LtiPropagator::coordinates_expm(const Eigen::VectorXd& a0, const std::vector<ReducedRelease>& releases,
                                                 const std::vector<double>& times) const {
   const Eigen::Index r = rank(), K = static_cast<Eigen::Index>(releases.size());

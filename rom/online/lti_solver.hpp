@@ -65,6 +65,14 @@ public:
   /// a(t_n) from coordinates.
   Eigen::MatrixXd states(const Eigen::MatrixXd& zeta) const { return map_ * zeta; }
 
+  /// Sum_{j < steps} (T^j)^T G T^j, T the free decay's step zeta(t + h) = T zeta(t) (modal
+  /// path: block diagonal, 1 x 1 and 2 x 2 rotation-scaling blocks). A quadratic form of a free
+  /// decay summed over `steps` times h apart is then one form in its first coordinates:
+  ///   sum_{j < steps} zeta_j^T G zeta_j = zeta_0^T S zeta_0.
+  /// By doubling: about 2 log2(steps) passes over G, each O(r^2).
+  /// @throws InputError on the fallback path (no modal coordinates) or a G of the wrong size
+  Eigen::MatrixXd free_decay_sum(const Eigen::MatrixXd& G, double h, int steps) const;
+
   /// int_0^t w . a dt at each time, from zeta(t): (see file comment)
   ///   = (A_r^-T w) . (sum_k b_k m0_k (1 - e^{-k_k t}) - M_r (a(t) - a0)).
   /// @throws SolverError if A_r is singular and w != 0

@@ -76,6 +76,21 @@ struct detail::EvaluatorFlow {
   GramContraction gram;          ///< (injection enrichment, with the residual)
   double gamma = 0.0;
   bool reference = true;
+  /// the free decay's sum of V_R^T V_R over a uniform grid (LtiPropagator::free_decay_sum), for
+  /// the hand-over trajectory's field norm: built with the flow for the trained output times
+  /// (a few ms, so the queries on them do not pay it), rebuilt for a query on another grid
+  struct FieldDecaySum {
+    double h = 0.0;
+    int steps = 0;
+    Eigen::MatrixXd S;
+    void build(const LtiPropagator& p, double step, int n_steps) {
+      const Eigen::MatrixXd& V = p.coordinate_map();
+      S = p.free_decay_sum(V.transpose() * V, step, n_steps);
+      h = step;
+      steps = n_steps;
+    }
+  };
+  mutable FieldDecaySum field_decay_sum;
 };
 
 RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, const SparseMatrix* mass)
@@ -149,6 +164,15 @@ const detail::EvaluatorFlow& RouteEvaluator::flow(const Query& q) {
       const double gr = sv(sv.size() - 1) > 0.0 ? 1.0 / sv(sv.size() - 1) : std::numeric_limits<double>::infinity();
       c->gamma = e.stability_s * gr / e.reduced_stability_s;
     }
+  }
+  // the hand-over trajectory runs on the trained output times from t_1 on (t_n - t_1)
+  if (m.injection && !m.injection->handover.empty() && !m.injection->dual.empty() && c->propagator->modal()) {
+    const std::vector<double>& t = m.injection->dual.times_s;
+    const std::size_t N = t.size();
+    bool uniform = N >= 4 && t[2] > t[1];
+    for (std::size_t n = 2; n < N && uniform; ++n)
+      uniform = std::abs((t[n] - t[n - 1]) - (t[2] - t[1])) <= 1e-12 * std::max(t[2] - t[1], t[n] - t[1]);
+    if (uniform) c->field_decay_sum.build(*c->propagator, t[2] - t[1], static_cast<int>(N - 1));
   }
   cache_ = std::move(c);
   return *cache_;
@@ -528,27 +552,50 @@ Eigen::MatrixXd field_states(const RouteModel& m, const Flow& fc, const Eigen::M
   return A;
 }
 
-/// ||c(t_n)||_M^2 of the field shown, for a query that keeps no states: ||a(t_n)||^2 of
-/// field_states without forming them, from the triangular factor of V_R, the same truncation,
-/// equal to round-off; at t_0 the bolus' own norm where the field shows it. Not for an enriched
-/// field (its solution has its own norms).
-Eigen::VectorXd field_squared_norms(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
-                                    const ReducedSource& src, const QueryResult& res) {
+/// ||c||^2 in L^2(0, T; M) of the field shown (the trapezoid over the output times, weights w),
+/// for a query that keeps no states: ||a(t_n)||^2 of field_states without forming them, at t_0
+/// the bolus' own norm where the field shows it. Not for an enriched field (its solution has
+/// its own norms). The hand-over trajectory is a free decay, so on a uniform grid its sum is one
+/// quadratic form in zeta(t_1), h zeta_1^T S zeta_1 with S = sum_j (T^j)^T V_R^T V_R T^j
+/// (LtiPropagator::free_decay_sum), plus the end weights' corrections: exact, where the norms
+/// at 201 times cost 201 triangular products. Elsewhere the norms at each time from the
+/// triangular factor of V_R, with the truncation of the field (equal to round-off).
+double field_l2_squared(const Flow& fc, const Eigen::MatrixXd& zeta, const InjectionField& inj,
+                        const ReducedSource& src, const QueryResult& res, const std::vector<double>& w) {
   assert(!res.enriched);
   const LtiPropagator& p = *fc.propagator;
   const auto norms = [&](const Eigen::MatrixXd& z) {
     return truncated_norms(p.coordinate_map_factor(), p.coordinate_map_column_norms(), z, kFieldTruncation).squared_norm;
   };
+  const auto weighted = [&](const Eigen::VectorXd& c2, std::size_t first) {
+    double sum = 0.0;
+    for (Eigen::Index n = 0; n < c2.size(); ++n) sum += w[first + static_cast<std::size_t>(n)] * c2(n);
+    return sum;
+  };
   if (!res.handover) {
-    Eigen::VectorXd out = norms(zeta);
-    if (res.exact_initial) out(0) = src.bolus.norm_squared;
-    return out;
+    Eigen::VectorXd c2 = norms(zeta);
+    if (res.exact_initial) c2(0) = src.bolus.norm_squared;
+    return weighted(c2, 0);
   }
-  const Eigen::Index N = inj.zeta_handover.cols() + 1;
-  Eigen::VectorXd out(N);
-  out(0) = res.exact_initial ? src.bolus.norm_squared : (p.coordinate_map() * zeta.col(0)).squaredNorm();
-  out.tail(N - 1) = norms(inj.zeta_handover);
-  return out;
+  const double first = res.exact_initial ? src.bolus.norm_squared : (p.coordinate_map() * zeta.col(0)).squaredNorm();
+  const Eigen::MatrixXd& zh = inj.zeta_handover;
+  const Eigen::Index Nh = zh.cols();
+  const std::vector<double>& s = inj.t_from_1;
+  const double h = Nh > 1 ? s[1] - s[0] : 0.0;
+  bool uniform = p.modal() && Nh >= 3 && h > 0.0;
+  for (Eigen::Index n = 1; n < Nh && uniform; ++n)
+    uniform = std::abs((s[n] - s[n - 1]) - h) <= 1e-12 * std::max(h, s[n]);
+  if (!uniform) return w[0] * first + weighted(norms(zh), 1);
+  Flow::FieldDecaySum& cache = fc.field_decay_sum;
+  if (cache.steps != Nh || std::abs(cache.h - h) > 1e-12 * h) cache.build(p, h, static_cast<int>(Nh));
+  // sum_n w_n |a_n|^2 = h sum_n |a_n|^2 + sum_n (w_n - h) |a_n|^2: only the ends differ from h
+  const Eigen::VectorXd z1 = zh.col(0);
+  double sum = h * z1.dot(cache.S.selfadjointView<Eigen::Upper>() * z1);
+  Eigen::MatrixXd ends(zh.rows(), 2);
+  ends.col(0) = zh.col(0), ends.col(1) = zh.col(Nh - 1);
+  const Eigen::VectorXd c2_ends = norms(ends);
+  sum += (w[1] - h) * c2_ends(0) + (w[static_cast<std::size_t>(Nh)] - h) * c2_ends(1);
+  return w[0] * first + sum;
 }
 
 /// The error estimates of the field (error_estimator.hpp), of retention, cleared mass, each
@@ -652,17 +699,18 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   Eigen::MatrixXd A;  // a(t_n), only when needed (r^2 per time)
   // (the field norm only scales the field estimate: an outputs-only query skips it)
   if ((q.field && q.estimate && fc.has_residual) || q.keep_states) {
-    Eigen::VectorXd c2;  // ||c(t_n)||_M^2 of the field shown (an enriched one has its own)
-    if (q.keep_states) {
-      A = field_states(m, fc, zeta, inj, res);
-      c2 = A.colwise().squaredNorm().transpose();
-      if (res.exact_initial) c2(0) = src.bolus.norm_squared;
-    } else if (!res.enriched) {
-      c2 = field_squared_norms(fc, zeta, inj, src, res);
-    }
     const std::vector<double> w = trapezoid(t);
     double norm2 = 0.0;
-    for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * (res.enriched ? inj.enriched.norm_squared(n) : c2(n));
+    if (q.keep_states) {
+      A = field_states(m, fc, zeta, inj, res);
+      Eigen::VectorXd c2 = A.colwise().squaredNorm().transpose();  // ||c(t_n)||_M^2 of the field shown
+      if (res.exact_initial) c2(0) = src.bolus.norm_squared;
+      for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * (res.enriched ? inj.enriched.norm_squared(n) : c2(n));
+    } else if (res.enriched) {
+      for (Eigen::Index n = 0; n < N; ++n) norm2 += w[n] * inj.enriched.norm_squared(n);
+    } else {
+      norm2 = field_l2_squared(fc, zeta, inj, src, res, w);
+    }
     res.field_l2_norm = std::sqrt(norm2);
   }
   if (q.estimate && fc.has_residual) estimate_errors(m, fc, src, inj, q, zeta, cv_index, res);

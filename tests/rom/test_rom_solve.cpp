@@ -236,6 +236,48 @@ physics::Rod box_rod(double angle_deg) {
   return rod;
 }
 
+TEST(RomSolve, FreeDecaySumIsTheSumOfTheQuadraticFormOverTheTrajectory) {
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int r = 9;
+  Eigen::MatrixXd M = Eigen::MatrixXd::Identity(r, r), A(r, r), W(r, r);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < r; ++j) {
+      M(i, j) += 0.05 * u(gen);
+      A(i, j) = 0.8 * u(gen);
+      W(i, j) = u(gen);
+    }
+  A += 1.5 * Eigen::MatrixXd::Identity(r, r);  // stable, with complex eigenvalues
+  const rom::LtiPropagator p(M, A);
+  ASSERT_TRUE(p.modal());
+  int n_complex = 0;
+  for (int j = 0; j < r; ++j) n_complex += p.eigenvalues()(j).imag() != 0.0;
+  EXPECT_GT(n_complex, 0);
+  const Eigen::MatrixXd G = W.transpose() * W;  // as V_R^T V_R: symmetric positive
+  const double h = 0.3;
+  for (int steps : {1, 2, 3, 7, 8, 37, 201}) {
+    std::vector<double> times;
+    for (int j = 0; j < steps; ++j) times.push_back(j * h);
+    const Eigen::MatrixXd S = p.free_decay_sum(G, h, steps);
+    double worst = 0.0;
+    for (int trial = 0; trial < 3; ++trial) {
+      Eigen::VectorXd a0(r);
+      for (int i = 0; i < r; ++i) a0(i) = u(gen);
+      const Eigen::MatrixXd zeta = p.coordinates(a0, {}, times);  // zeta_j = T^j zeta_0
+      double direct = 0.0;
+      for (int j = 0; j < steps; ++j) direct += zeta.col(j).dot(G * zeta.col(j));
+      const double by_sum = zeta.col(0).dot(S * zeta.col(0));
+      worst = std::max(worst, std::abs(by_sum - direct) / direct);
+    }
+    std::printf("free decay sum over %d steps: relative difference to the trajectory's sum %.2e\n", steps, worst);
+    EXPECT_LT(worst, 1e-12) << steps;
+    EXPECT_LT((S - S.transpose()).norm(), 1e-12 * S.norm());
+  }
+  EXPECT_THROW(p.free_decay_sum(G, h, 0), InputError);
+  EXPECT_THROW(p.free_decay_sum(Eigen::MatrixXd::Identity(2, 2), h, 3), InputError);
+  EXPECT_THROW(rom::LtiPropagator(M, A, 0.0).free_decay_sum(G, h, 3), InputError);  // no modal path
+}
+
 TEST(RomSolve, FullBasisReproducesTheFullOrder) {
   const test::BoxTransport box(4, 1.0, 0.7, 0.02);
   const rom::FullOrderOperators ops = rom::full_order_operators(*box.op);
