@@ -231,6 +231,14 @@ Eigen::VectorXd ResidualForm::norms(const Eigen::MatrixXd& zeta, const Eigen::Ve
   return out;
 }
 
+Eigen::VectorXd ResidualForm::free_decay_norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXi& prefix,
+                                               const Eigen::VectorXd& tail) const {
+  const TruncatedNorms LZ = truncated_norms_given(Lt_factor_, zeta, prefix, tail);
+  Eigen::VectorXd out(zeta.cols());
+  for (Eigen::Index n = 0; n < zeta.cols(); ++n) out(n) = std::sqrt(std::max(0.0, LZ.squared_norm(n))) + LZ.tail(n);
+  return out;
+}
+
 Eigen::VectorXd propagate_error(const std::vector<double>& t, const Eigen::VectorXd& rho, double gamma,
                                 double e0) {
   const Eigen::Index N = static_cast<Eigen::Index>(t.size());

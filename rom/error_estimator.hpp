@@ -117,7 +117,15 @@ public:
   /// Coordinates whose share of a column is below `truncation` (relative) are skipped and
   /// their bound added (modal_truncation.hpp): the result stays an upper bound.
   Eigen::VectorXd norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXd& release_rate, const Eigen::VectorXd& weights,
-                        double truncation = 1e-8) const;
+                        double truncation = kTruncation) const;
+  static constexpr double kTruncation = 1e-8;  ///< default relative share of the skipped coordinates
+
+  /// The same for a trajectory without release (k m = 0) given on the leading coordinates only,
+  /// with the bound of the rest weighted by residual_weights() (LtiPropagator::free_decay_truncated).
+  Eigen::VectorXd free_decay_norms(const Eigen::MatrixXd& zeta, const Eigen::VectorXi& prefix,
+                                   const Eigen::VectorXd& tail) const;
+  /// ||L^T e_i||: what a coordinate's size weighs in the residual (the truncation's weights).
+  const Eigen::VectorXd& residual_weights() const { return Lt_column_norms_; }
 
 private:
   Eigen::MatrixXd Lt_factor_;        ///< R of L^T = Q R (triangular_factor), E1^T G E1 in zeta coordinates = L L^T

@@ -251,6 +251,73 @@ Eigen::MatrixXd LtiPropagator::free_decay_sum(const Eigen::MatrixXd& G, double h
   return S;
 }
 
+LtiPropagator::TruncatedDecay LtiPropagator::free_decay_truncated(const Eigen::VectorXd& a0, double h, int steps,
+                                                                  const Eigen::VectorXd& weights, double tolerance) const {
+  if (!modal_) throw InputError("free decay: the reduced model has no modal coordinates");
+  const Eigen::Index r = rank();
+  if (a0.size() != r || weights.size() != r || steps < 1 || !(h >= 0.0) || !(tolerance >= 0.0))
+    throw InputError("free decay: a0 and weights of size r, steps >= 1, h >= 0, tolerance >= 0");
+  const std::size_t M = rep_.size();
+  const Eigen::VectorXd re0 = inverse_re_ * a0, im0 = inverse_im_ * a0;
+  std::vector<double> sr(M), si(M), zr(M), zi(M), dr(M), di(M), log_rate(M), weight(M), suffix(M + 1, 0.0);
+  for (std::size_t m = 0; m < M; ++m) {
+    const cd step = std::exp(-lambda_(rep_[m]) * h);
+    sr[m] = step.real(), si[m] = step.imag();
+    zr[m] = re0(static_cast<Eigen::Index>(m)), zi[m] = im0(static_cast<Eigen::Index>(m));
+    dr[m] = 1.0, di[m] = 0.0;  // step^n, by recurrence while the mode is kept
+    log_rate[m] = -lambda_(rep_[m]).real() * h;  // log |step|
+    const int c = rep_column_[m];
+    weight[m] = rep_complex_[m] ? weights(c) + weights(c + 1) : weights(c);  // |Re z|, |Im z| <= |z|
+  }
+  for (std::size_t m = M; m-- > 0;) suffix[m] = suffix[m + 1] + std::hypot(zr[m], zi[m]) * weight[m];
+  TruncatedDecay out;
+  out.zeta = Eigen::MatrixXd::Zero(r, steps);
+  out.prefix.resize(steps);
+  out.tail.resize(steps);
+  std::vector<double> head(M + 1, 0.0);  // head[m]: sum over the coordinates of modes < m, this column
+  std::size_t kept = M;                  // modes whose step^n is current
+  for (int n = 0; n < steps; ++n) {
+    double* column = out.zeta.col(n).data();
+    if (n > 0)  // step^n = step^(n-1) step, as coordinates_modal
+      for (std::size_t m = 0; m < kept; ++m) {
+        const double re = dr[m] * sr[m] - di[m] * si[m], im = dr[m] * si[m] + di[m] * sr[m];
+        dr[m] = re, di[m] = im;
+      }
+    for (std::size_t m = 0; m < kept; ++m) {
+      const int c = rep_column_[m];
+      column[c] = dr[m] * zr[m] - di[m] * zi[m];
+      head[m + 1] = head[m] + std::abs(column[c]) * weights(c);
+      if (rep_complex_[m]) {
+        column[c + 1] = dr[m] * zi[m] + di[m] * zr[m];
+        head[m + 1] += std::abs(column[c + 1]) * weights(c + 1);
+      }
+    }
+    // the fewest leading modes k whose drop bound is within the tolerance of what they hold.
+    // A mode dropped stays dropped: its bound keeps bounding it (the tail is always a bound),
+    // and since the modes kept decay no faster than those dropped, it stays within the tolerance
+    const auto bound = [&](std::size_t k) { return k < M ? std::exp(n * log_rate[k]) * suffix[k] : 0.0; };
+    std::size_t k = kept;
+    while (n > 0 && k > 0 && bound(k - 1) <= tolerance * head[k - 1]) --k;  // the first column in full
+    for (std::size_t m = k; m < kept; ++m) {  // dropped now: clear what was written
+      const int c = rep_column_[m];
+      column[c] = 0.0;
+      if (rep_complex_[m]) column[c + 1] = 0.0;
+    }
+    kept = k;
+    out.prefix(n) = k < M ? rep_column_[k] : static_cast<int>(r);
+    out.tail(n) = bound(k);
+  }
+  // the last column in full (the field norm's end weight): step^(steps-1) for every mode
+  out.last.resize(r);
+  for (std::size_t m = 0; m < M; ++m) {
+    const cd z = std::pow(cd(sr[m], si[m]), steps - 1) * cd(zr[m], zi[m]);
+    const int c = rep_column_[m];
+    out.last(c) = z.real();
+    if (rep_complex_[m]) out.last(c + 1) = z.imag();
+  }
+  return out;
+}
+
 Eigen::MatrixXd LtiPropagator::coordinates_expm(const Eigen::VectorXd& a0, const std::vector<ReducedRelease>& releases,
                                                 const std::vector<double>& times) const {
   const Eigen::Index r = rank(), K = static_cast<Eigen::Index>(releases.size());

@@ -73,6 +73,22 @@ public:
   /// @throws InputError on the fallback path (no modal coordinates) or a G of the wrong size
   Eigen::MatrixXd free_decay_sum(const Eigen::MatrixXd& G, double h, int steps) const;
 
+  /// The free decay from a0 on `steps` times h apart, each column on the leading coordinates
+  /// that a truncation with these weights and tolerance keeps (modal_truncation.hpp), the rest
+  /// left zero: most of a decayed trajectory is not computed. Per column n the prefix k_n and a
+  /// bound of what is dropped, sum_{i >= k_n} |zeta_in| weights_i <= tail_n <= tolerance * sum_{i < k_n} ...:
+  /// the modes run slowest first, so from mode m on everything decays at least as fast as m,
+  /// and tail_n <= |e^{-lambda_m h}|^n sum_{m' >= m} |z_m'(0)| (weights of m'), from one suffix sum.
+  struct TruncatedDecay {
+    Eigen::MatrixXd zeta;    ///< r x steps, zero from prefix(n) on; the first column in full
+    Eigen::VectorXi prefix;  ///< k_n (coordinates)
+    Eigen::VectorXd tail;    ///< bound of the dropped part's weighted 1-norm
+    Eigen::VectorXd last;    ///< the last column in full
+  };
+  /// @throws InputError on the fallback path, or weights of the wrong size
+  TruncatedDecay free_decay_truncated(const Eigen::VectorXd& a0, double h, int steps, const Eigen::VectorXd& weights,
+                                      double tolerance) const;
+
   /// int_0^t w . a dt at each time, from zeta(t): (see file comment)
   ///   = (A_r^-T w) . (sum_k b_k m0_k (1 - e^{-k_k t}) - M_r (a(t) - a0)).
   /// @throws SolverError if A_r is singular and w != 0

@@ -17,6 +17,10 @@ struct Chunk {
   Eigen::Index n0, n1, k;
 };
 
+std::vector<Chunk> chunks_of(const Eigen::VectorXi& prefix);
+/// ||R_{:,<k} zeta_{<k,n}||^2 per column, k its chunk's prefix.
+Eigen::VectorXd chunk_norms(const Eigen::MatrixXd& R, const Eigen::MatrixXd& zeta, const std::vector<Chunk>& chunks);
+
 /// The prefix and tail of every column and the chunks of consecutive columns that share a
 /// product (see truncated_product).
 std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eigen::MatrixXd& zeta, double tolerance,
@@ -44,9 +48,20 @@ std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eige
       prefix(n) = static_cast<int>(k);  // the tail is set per chunk below
     }
   }
-  // chunks of consecutive columns under a non-increasing envelope of the prefixes (a decaying
-  // trajectory's are nearly so), cut where it falls below 70 % of the chunk's first: few
-  // chunks, so packing P.leftCols(k) for each costs little against the products
+  std::vector<Chunk> chunks = chunks_of(prefix);
+  for (const Chunk& ch : chunks)
+    for (Eigen::Index n = ch.n0; n < ch.n1; ++n) {  // the tail beyond the chunk's prefix (<= the column's own)
+      prefix(n) = static_cast<int>(ch.k);
+      tail(n) = zeta.col(n).tail(r - ch.k).cwiseAbs().dot(column_norms.tail(r - ch.k));
+    }
+  return chunks;
+}
+
+/// Chunks of consecutive columns under a non-increasing envelope of the prefixes (a decaying
+/// trajectory's are nearly so), cut where it falls below 70 % of the chunk's first: few
+/// chunks, so packing P.leftCols(k) for each costs little against the products.
+std::vector<Chunk> chunks_of(const Eigen::VectorXi& prefix) {
+  const Eigen::Index N = prefix.size();
   Eigen::VectorXi envelope = prefix;
   for (Eigen::Index n = N - 2; n >= 0; --n) envelope(n) = std::max(envelope(n), envelope(n + 1));
   std::vector<Chunk> chunks;
@@ -54,8 +69,6 @@ std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eige
     const int k = envelope(n0);
     Eigen::Index n1 = n0 + 1;
     while (n1 < N && envelope(n1) >= 0.7 * k) ++n1;
-    for (Eigen::Index n = n0; n < n1; ++n)  // the tail beyond the chunk's prefix (<= the column's own)
-      prefix(n) = k, tail(n) = zeta.col(n).tail(r - k).cwiseAbs().dot(column_norms.tail(r - k));
     chunks.push_back({n0, n1, k});
     n0 = n1;
   }
@@ -91,13 +104,33 @@ TruncatedNorms truncated_norms(const Eigen::MatrixXd& R, const Eigen::VectorXd& 
   if (R.cols() != zeta.rows() || R.rows() > R.cols())
     throw InputError("truncated norms: R must be the upper-trapezoidal factor of P, with zeta's rows as columns");
   TruncatedNorms out;
-  out.squared_norm.resize(zeta.cols());
+  const std::vector<Chunk> chunks = chunk_columns(column_norms, zeta, tolerance, out.prefix, out.tail);
+  out.squared_norm = chunk_norms(R, zeta, chunks);
+  return out;
+}
+
+TruncatedNorms truncated_norms_given(const Eigen::MatrixXd& R, const Eigen::MatrixXd& zeta,
+                                     const Eigen::VectorXi& prefix, const Eigen::VectorXd& tail) {
+  if (R.cols() != zeta.rows() || R.rows() > R.cols() || prefix.size() != zeta.cols() || tail.size() != zeta.cols())
+    throw InputError("truncated norms: R, zeta, the prefixes and tails differ in size");
+  if (prefix.size() > 0 && (prefix.minCoeff() < 0 || prefix.maxCoeff() > zeta.rows()))
+    throw InputError("truncated norms: a prefix outside the coordinates");
+  TruncatedNorms out;
+  out.squared_norm = chunk_norms(R, zeta, chunks_of(prefix));
+  out.prefix = prefix;  // a chunk's larger prefix reads zeros beyond the column's own: its tail stays
+  out.tail = tail;
+  return out;
+}
+
+namespace {
+Eigen::VectorXd chunk_norms(const Eigen::MatrixXd& R, const Eigen::MatrixXd& zeta, const std::vector<Chunk>& chunks) {
+  Eigen::VectorXd squared_norm(zeta.cols());
   const Eigen::Index m = R.rows();
   Eigen::MatrixXd v;
-  for (const Chunk& c : chunk_columns(column_norms, zeta, tolerance, out.prefix, out.tail)) {
+  for (const Chunk& c : chunks) {
     const Eigen::Index w = c.n1 - c.n0;
     if (c.k == 0 || m == 0) {
-      out.squared_norm.segment(c.n0, w).setZero();
+      squared_norm.segment(c.n0, w).setZero();
       continue;
     }
     // R_{:,<k} has nonzero rows < min(k, m): a triangular block, and a full one beside it if k > m
@@ -109,9 +142,10 @@ TruncatedNorms truncated_norms(const Eigen::MatrixXd& R, const Eigen::VectorXd& 
       la::dense_product(R.block(0, m, m, c.k - m), zeta.block(m, c.n0, c.k - m, w), beside);
       v += beside;
     }
-    for (Eigen::Index j = 0; j < w; ++j) out.squared_norm(c.n0 + j) = v.col(j).squaredNorm();
+    for (Eigen::Index j = 0; j < w; ++j) squared_norm(c.n0 + j) = v.col(j).squaredNorm();
   }
-  return out;
+  return squared_norm;
 }
+}  // namespace
 
 }  // namespace aqueous::rom

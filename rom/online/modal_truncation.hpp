@@ -46,4 +46,10 @@ struct TruncatedNorms {
 TruncatedNorms truncated_norms(const Eigen::MatrixXd& R, const Eigen::VectorXd& column_norms,
                                const Eigen::MatrixXd& zeta, double tolerance);
 
+/// The column norms ||R_{:,<k_n} zeta_{<k_n,n}|| for prefixes k_n given with the trajectory (a
+/// truncated free decay, LtiPropagator::free_decay_truncated, whose rows from k_n on are zero):
+/// columns share products as in truncated_norms; the tails are the given bounds.
+TruncatedNorms truncated_norms_given(const Eigen::MatrixXd& R, const Eigen::MatrixXd& zeta,
+                                     const Eigen::VectorXi& prefix, const Eigen::VectorXd& tail);
+
 }  // namespace aqueous::rom

@@ -41,6 +41,15 @@ constexpr double kInitialProjectionCoreRadii = 3.0;
 
 std::vector<double> trapezoid(const std::vector<double>& t) { return trapezoid_weights(t); }
 
+/// The step of a uniform grid (relative 1e-12), 0 if the grid is not uniform or has fewer than 2 times.
+double uniform_step(const std::vector<double>& s) {
+  if (s.size() < 2 || !(s[1] > s[0])) return 0.0;
+  const double h = s[1] - s[0];
+  for (std::size_t n = 1; n < s.size(); ++n)
+    if (std::abs((s[n] - s[n - 1]) - h) > 1e-12 * std::max(h, std::abs(s[n]))) return 0.0;
+  return h;
+}
+
 std::string number(double v) {
   std::ostringstream s;
   s.precision(4);
@@ -493,7 +502,10 @@ InjectionPlan plan_injection(const RouteModel& m, const InjectionEnrichment* enr
 struct InjectionField {
   AdjointOutputs dual;            ///< exact outputs from the output adjoint (empty: from the POD model)
   EnrichedSolution enriched;      ///< the field in span(Phi, c0) (QueryResult::enriched)
-  Eigen::MatrixXd zeta_handover;  ///< trajectory from the exact a(t_1) at t_1, t_2, ... (QueryResult::handover)
+  Eigen::MatrixXd zeta_handover;  ///< trajectory from the exact a(t_1) at t_1, t_2, ... (QueryResult::handover);
+                                  ///< with `decay`, only where the states are kept
+  /// the same trajectory on the coordinates the residual's truncation keeps (uniform grid, modal path)
+  std::optional<LtiPropagator::TruncatedDecay> decay;
   std::vector<double> t_from_1;   ///< t_n - t_1, n >= 1
   double a1_bound = 0.0;          ///< ||a(t_1) error||_2 from the adjoint's truncation
 };
@@ -528,7 +540,12 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
     }
     out.t_from_1.assign(t.begin() + 1, t.end());
     for (double& s : out.t_from_1) s -= t[1];
-    out.zeta_handover = fc.propagator->coordinates(a1, {}, out.t_from_1);
+    // a free decay: on a uniform grid, only the coordinates the residual keeps are computed
+    const double h = uniform_step(out.t_from_1);
+    if (fc.propagator->modal() && fc.has_residual && h > 0.0 && out.t_from_1.size() >= 3)
+      out.decay = fc.propagator->free_decay_truncated(a1, h, static_cast<int>(out.t_from_1.size()),
+                                                      fc.residual.residual_weights(), ResidualForm::kTruncation);
+    if (!out.decay || q.keep_states) out.zeta_handover = fc.propagator->coordinates(a1, {}, out.t_from_1);
     res.handover = true;
   }
   return out;
@@ -578,21 +595,17 @@ double field_l2_squared(const Flow& fc, const Eigen::MatrixXd& zeta, const Injec
     return weighted(c2, 0);
   }
   const double first = res.exact_initial ? src.bolus.norm_squared : (p.coordinate_map() * zeta.col(0)).squaredNorm();
-  const Eigen::MatrixXd& zh = inj.zeta_handover;
-  const Eigen::Index Nh = zh.cols();
-  const std::vector<double>& s = inj.t_from_1;
-  const double h = Nh > 1 ? s[1] - s[0] : 0.0;
-  bool uniform = p.modal() && Nh >= 3 && h > 0.0;
-  for (Eigen::Index n = 1; n < Nh && uniform; ++n)
-    uniform = std::abs((s[n] - s[n - 1]) - h) <= 1e-12 * std::max(h, s[n]);
-  if (!uniform) return w[0] * first + weighted(norms(zh), 1);
+  const Eigen::Index Nh = static_cast<Eigen::Index>(inj.t_from_1.size());
+  const double h = uniform_step(inj.t_from_1);
+  if (!(p.modal() && Nh >= 3 && h > 0.0)) return w[0] * first + weighted(norms(inj.zeta_handover), 1);
   Flow::FieldDecaySum& cache = fc.field_decay_sum;
   if (cache.steps != Nh || std::abs(cache.h - h) > 1e-12 * h) cache.build(p, h, static_cast<int>(Nh));
   // sum_n w_n |a_n|^2 = h sum_n |a_n|^2 + sum_n (w_n - h) |a_n|^2: only the ends differ from h
-  const Eigen::VectorXd z1 = zh.col(0);
+  const Eigen::VectorXd z1 = inj.decay ? inj.decay->zeta.col(0) : inj.zeta_handover.col(0);
   double sum = h * z1.dot(cache.S.selfadjointView<Eigen::Upper>() * z1);
-  Eigen::MatrixXd ends(zh.rows(), 2);
-  ends.col(0) = zh.col(0), ends.col(1) = zh.col(Nh - 1);
+  Eigen::MatrixXd ends(z1.size(), 2);
+  ends.col(0) = z1;
+  ends.col(1) = inj.decay ? inj.decay->last : Eigen::VectorXd(inj.zeta_handover.col(Nh - 1));
   const Eigen::VectorXd c2_ends = norms(ends);
   sum += (w[1] - h) * c2_ends(0) + (w[static_cast<std::size_t>(Nh)] - h) * c2_ends(1);
   return w[0] * first + sum;
@@ -624,7 +637,9 @@ void estimate_errors(const RouteModel& m, const Flow& fc, const ReducedSource& s
     // e(t_1) = c(t_1) - Phi a(t_1): at most the error of Phi a0's trajectory at t_1 (the M-projection
     // is the best approximation) plus the adjoint's truncation; then propagated with the handover
     // trajectory's own residual
-    const Eigen::VectorXd rho_h = fc.residual.norms(inj.zeta_handover, Eigen::VectorXd::Zero(N - 1), src.weights);
+    const Eigen::VectorXd rho_h =
+        inj.decay ? fc.residual.free_decay_norms(inj.decay->zeta, inj.decay->prefix, inj.decay->tail)
+                  : fc.residual.norms(inj.zeta_handover, Eigen::VectorXd::Zero(N - 1), src.weights);
     const Eigen::VectorXd delta_h = propagate_error(inj.t_from_1, rho_h, fc.gamma, delta(1) + inj.a1_bound);
     rho = (Eigen::VectorXd(N) << rho(0), rho_h).finished();
     delta = (Eigen::VectorXd(N) << delta(0), delta_h).finished();

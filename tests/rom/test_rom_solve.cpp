@@ -273,6 +273,33 @@ TEST(RomSolve, FreeDecaySumIsTheSumOfTheQuadraticFormOverTheTrajectory) {
     EXPECT_LT(worst, 1e-12) << steps;
     EXPECT_LT((S - S.transpose()).norm(), 1e-12 * S.norm());
   }
+  // the truncated free decay: the coordinates it keeps are the trajectory's, to the bit; what it
+  // drops is within its bound, and the bound within the tolerance of the column
+  {
+    const int steps = 60;
+    std::vector<double> times;
+    for (int j = 0; j < steps; ++j) times.push_back(j * h);
+    Eigen::VectorXd a0(r), weights(r);
+    for (int i = 0; i < r; ++i) a0(i) = u(gen), weights(i) = 1.0 + 0.5 * u(gen);
+    const Eigen::MatrixXd zeta = p.coordinates(a0, {}, times);
+    for (double tolerance : {1e-8, 1e-3}) {
+      const rom::LtiPropagator::TruncatedDecay d = p.free_decay_truncated(a0, h, steps, weights, tolerance);
+      EXPECT_EQ(d.prefix(0), r);
+      EXPECT_LT(d.prefix(steps - 1), r);  // the fast modes are dropped at the end
+      EXPECT_LE((d.last - zeta.col(steps - 1)).norm(), 1e-14 * zeta.col(steps - 1).norm());
+      for (int n = 0; n < steps; ++n) {
+        const int k = d.prefix(n);
+        EXPECT_EQ((d.zeta.col(n).head(k) - zeta.col(n).head(k)).cwiseAbs().maxCoeff(), 0.0) << n;
+        if (k < r) {
+          EXPECT_EQ(d.zeta.col(n).tail(r - k).cwiseAbs().maxCoeff(), 0.0) << n;  // left zero
+        }
+        const double dropped = zeta.col(n).tail(r - k).cwiseAbs().dot(weights.tail(r - k));
+        const double total = zeta.col(n).cwiseAbs().dot(weights);
+        EXPECT_LE(dropped, d.tail(n) * (1.0 + 1e-12) + 1e-300) << n;
+        EXPECT_LE(d.tail(n), tolerance * total) << n;
+      }
+    }
+  }
   EXPECT_THROW(p.free_decay_sum(G, h, 0), InputError);
   EXPECT_THROW(p.free_decay_sum(Eigen::MatrixXd::Identity(2, 2), h, 3), InputError);
   EXPECT_THROW(rom::LtiPropagator(M, A, 0.0).free_decay_sum(G, h, 3), InputError);  // no modal path
