@@ -31,15 +31,14 @@ std::vector<Chunk> chunk_columns(const Eigen::VectorXd& column_norms, const Eige
   tail.resize(N);
   prefix = Eigen::VectorXi::Constant(N, static_cast<int>(r));
   if (tolerance > 0.0) {
-    Eigen::VectorXd c(r);
     for (Eigen::Index n = 0; n < N; ++n) {
-      c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||
+      const auto c = zeta.col(n).cwiseAbs().cwiseProduct(column_norms);  // |zeta_in| ||P e_i||, not stored
       const double total = c.sum(), allowed = tolerance * total;
       // the shortest prefix whose tail total - head is within the allowance, searched from the
       // previous column's: neighbouring columns' prefixes are close, and a scan from either end
       // would cost hundreds of dependent additions where the prefix lies near the other one
       Eigen::Index k = n > 0 ? prefix(n - 1) : r;
-      double head = c.head(k).sum();
+      double head = k == r ? total : k > r / 2 ? total - c.tail(r - k).sum() : c.head(k).sum();
       if (total - head > allowed) {
         while (k < r && total - head > allowed) head += c(k++);
       } else {

@@ -703,7 +703,9 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
 
   const std::vector<double>& t = q.times_s;
   const Eigen::Index N = static_cast<Eigen::Index>(t.size());
-  const std::vector<double> t_a0 = plan.a0_until_t1(fc) ? std::vector<double>(t.begin(), t.begin() + 2) : t;
+  const bool to_t1 = plan.a0_until_t1(fc);
+  const std::vector<double> t_0_1 = to_t1 ? std::vector<double>(t.begin(), t.begin() + 2) : std::vector<double>{};
+  const std::vector<double>& t_a0 = to_t1 ? t_0_1 : t;
   const Eigen::MatrixXd zeta = fc.propagator->coordinates(src.a0, src.releases, t_a0);
   trajectory_outputs(m, fc, src, q, zeta, res);
   warn_if_unbalanced(res);
