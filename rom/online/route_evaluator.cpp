@@ -175,13 +175,13 @@ const detail::EvaluatorFlow& RouteEvaluator::flow(const Query& q) {
     }
   }
   // the hand-over trajectory runs on the trained output times from t_1 on (t_n - t_1)
-  if (m.injection && !m.injection->handover.empty() && !m.injection->dual.empty() && c->propagator->modal()) {
+  if (m.injection && !m.injection->handover.empty() && m.injection->dual.times_s.size() >= 4 &&
+      c->propagator->modal()) {
     const std::vector<double>& t = m.injection->dual.times_s;
-    const std::size_t N = t.size();
-    bool uniform = N >= 4 && t[2] > t[1];
-    for (std::size_t n = 2; n < N && uniform; ++n)
-      uniform = std::abs((t[n] - t[n - 1]) - (t[2] - t[1])) <= 1e-12 * std::max(t[2] - t[1], t[n] - t[1]);
-    if (uniform) c->field_decay_sum.build(*c->propagator, t[2] - t[1], static_cast<int>(N - 1));
+    std::vector<double> from_1(t.begin() + 1, t.end());
+    for (double& s : from_1) s -= t[1];
+    const double h = uniform_step(from_1);
+    if (h > 0.0) c->field_decay_sum.build(*c->propagator, h, static_cast<int>(from_1.size()));
   }
   cache_ = std::move(c);
   return *cache_;

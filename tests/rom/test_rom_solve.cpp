@@ -83,12 +83,18 @@ TEST(RomSources, CubicStencilIsExactForCubicsAndRefusesOutside) {
   EXPECT_THROW(rom::cubic_stencil(grid, -70.0), InputError);
 }
 
-TEST(RomSources, LocalInjectionInitialConditionEqualsGlobal) {
-  const test::BoxTransport box(10, 1.0, 0.7, 0.01);
+/// A box with an M-orthonormal random basis, and the bolus of the injection tests.
+struct BolusBox {
+  test::BoxTransport box{10, 1.0, 0.7, 0.01};
   const rom::SparseMatrix& M = box.op->mass();
-  const Eigen::MatrixXd Phi = random_m_orthonormal(M, 20, 5);
-  const rom::MeshData mesh = rom::mesh_data(box.mesh);
-  const double R = 0.08, dose = 3.0;
+  Eigen::MatrixXd Phi = random_m_orthonormal(M, 20, 5);
+  rom::MeshData mesh = rom::mesh_data(box.mesh);
+  double R = 0.08, dose = 3.0;
+};
+
+TEST(RomSources, LocalInjectionInitialConditionEqualsGlobal) {
+  const BolusBox b;
+  const auto& [box, M, Phi, mesh, R, dose] = b;
   const rom::InjectionProjector proj(mesh, M, Phi, R);
   for (const Eigen::Vector3d& x0 : {Eigen::Vector3d(0.3, 0.41, 0.52), Eigen::Vector3d(0.02, 0.5, 0.97)}) {
     const Eigen::VectorXd c0 = physics::injection_bolus(*box.op, x0, R, dose);
@@ -111,11 +117,8 @@ TEST(RomSources, LocalInjectionInitialConditionEqualsGlobal) {
 }
 
 TEST(RomSources, BolusOnACoreKnowsItsDistanceToTheFullBolus) {
-  const test::BoxTransport box(10, 1.0, 0.7, 0.01);
-  const rom::SparseMatrix& M = box.op->mass();
-  const Eigen::MatrixXd Phi = random_m_orthonormal(M, 20, 5);
-  const rom::MeshData mesh = rom::mesh_data(box.mesh);
-  const double R = 0.08, dose = 3.0;
+  const BolusBox b;
+  const auto& [box, M, Phi, mesh, R, dose] = b;
   const rom::InjectionProjector full(mesh, M, Phi, R);
   const Eigen::Vector3d x0(0.3, 0.41, 0.52);
   const Eigen::VectorXd c0 = physics::injection_bolus(*box.op, x0, R, dose);
