@@ -200,13 +200,18 @@ OutputAdjoint compute_output_adjoint(const FullOrderOperators& ops, const Refere
   return out;
 }
 
-AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& a, const std::vector<int>& dofs, const Eigen::VectorXd& values) {
+Eigen::VectorXd adjoint_projection(const OutputAdjoint& a, const std::vector<int>& dofs, const Eigen::VectorXd& values) {
   if (a.empty()) throw InputError("output adjoint: empty");
   if (static_cast<Eigen::Index>(dofs.size()) != values.size()) throw InputError("output adjoint: dofs and values differ in size");
   for (int d : dofs)
     if (d < 0 || d >= a.basis_t.cols()) throw InputError("output adjoint: dof index out of range");
   Eigen::VectorXd proj;
   la::gathered_combination(a.basis_t, dofs, values, proj);
+  return proj;
+}
+
+AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& a, const std::vector<int>& dofs, const Eigen::VectorXd& values) {
+  const Eigen::VectorXd proj = adjoint_projection(a, dofs, values);
   const double c0_norm = values.norm();
   const Eigen::VectorXd y = a.coefficients.transpose() * proj;
   const int n_out = static_cast<int>(a.names.size()), n_t = a.n_times();

@@ -85,5 +85,9 @@ struct AdjointOutputs {
 };
 AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& adjoint, const std::vector<int>& dofs,
                                        const Eigen::VectorXd& values);
+/// U^T c0 of c0 given on some dofs: the local sum evaluate_output_adjoint starts from (a caller
+/// that folds C into its own data). @throws InputError on dofs out of range or sizes that differ
+Eigen::VectorXd adjoint_projection(const OutputAdjoint& adjoint, const std::vector<int>& dofs,
+                                   const Eigen::VectorXd& values);
 
 }  // namespace aqueous::rom

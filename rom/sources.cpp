@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -64,6 +65,15 @@ InjectionProjector::InjectionProjector(const MeshData& mesh, const SparseMatrix&
     throw InputError("injection core must be between 1 and " + std::to_string(kSupportRadii) + " radii, got " +
                      std::to_string(core_radii));
   mass_basis_t_ = (mass * basis).transpose();
+  barycentric_maps_.resize(mesh.cells.size());
+  for (std::size_t c = 0; c < mesh.cells.size(); ++c) {
+    const auto& v = mesh.cells[c];
+    Eigen::Matrix3d J;
+    for (int a = 0; a < 3; ++a) J.col(a) = mesh.vertices[v[a + 1]] - mesh.vertices[v[0]];
+    const Eigen::Matrix3d B = J.inverse();  // a degenerate cell: inf/NaN, never found
+    barycentric_maps_[c].leftCols<3>() = B;
+    barycentric_maps_[c].col(3) = -B * mesh.vertices[v[0]];
+  }
   lumped_ = mass * Eigen::VectorXd::Ones(n);
   // regions each vertex touches (bit per tag): the bolus stays in the region of its
   // centre, as physics::injection_bolus with the anterior chamber (no drug through the iris)
@@ -91,12 +101,25 @@ InjectionProjector::InjectionProjector(const MeshData& mesh, const SparseMatrix&
     for (int k = 0; k < 3; ++k) b[k] = std::clamp(static_cast<int>((x(k) - lower_(k)) / bucket), 0, d[k] - 1);
     return b;
   };
-  vertex_bucket_ = std::max(kSupportRadii * radius_, extent.maxCoeff() / 256.0);
+  // buckets of one radius: the 6 R ball then visits ~1.5 times its volume
+  vertex_bucket_ = std::max(radius_, extent.maxCoeff() / 256.0);
   vertex_dims_ = dims_for(vertex_bucket_);
-  vertex_buckets_.assign(static_cast<std::size_t>(vertex_dims_[0]) * vertex_dims_[1] * vertex_dims_[2], {});
+  const std::size_t n_buckets = static_cast<std::size_t>(vertex_dims_[0]) * vertex_dims_[1] * vertex_dims_[2];
+  std::vector<std::size_t> bucket(n);
+  vertex_start_.assign(n_buckets + 1, 0);
   for (int i = 0; i < n; ++i) {
     const auto b = bucket_of(mesh.vertices[i], vertex_bucket_, vertex_dims_);
-    vertex_buckets_[(static_cast<std::size_t>(b[2]) * vertex_dims_[1] + b[1]) * vertex_dims_[0] + b[0]].push_back(i);
+    bucket[i] = (static_cast<std::size_t>(b[2]) * vertex_dims_[1] + b[1]) * vertex_dims_[0] + b[0];
+    ++vertex_start_[bucket[i] + 1];
+  }
+  for (std::size_t b = 0; b < n_buckets; ++b) vertex_start_[b + 1] += vertex_start_[b];
+  vertex_ids_.resize(n);
+  bucket_vertices_.resize(n);
+  std::vector<int> fill(vertex_start_.begin(), vertex_start_.end() - 1);
+  for (int i = 0; i < n; ++i) {
+    const int at = fill[bucket[i]]++;
+    vertex_ids_[at] = i;
+    bucket_vertices_[at] = mesh.vertices[i];
   }
   // cells: bucket size ~ 2 x the mean cell extent
   double mean_extent = 0.0;
@@ -134,10 +157,8 @@ int InjectionProjector::locate(const Eigen::Vector3d& x, double tolerance) const
     b[k] = std::clamp(static_cast<int>(f), 0, cell_dims_[k] - 1);
   }
   for (int c : cell_buckets_[(static_cast<std::size_t>(b[2]) * cell_dims_[1] + b[1]) * cell_dims_[0] + b[0]]) {
-    const auto& v = mesh_.cells[c];
-    Eigen::Matrix3d J;
-    for (int a = 0; a < 3; ++a) J.col(a) = mesh_.vertices[v[a + 1]] - mesh_.vertices[v[0]];
-    const Eigen::Vector3d xi = J.partialPivLu().solve(x - mesh_.vertices[v[0]]);
+    const Eigen::Matrix<double, 3, 4>& map = barycentric_maps_[c];
+    const Eigen::Vector3d xi = map.leftCols<3>() * x + map.col(3);
     const double l0 = 1.0 - xi.sum();
     if (xi.minCoeff() >= -tolerance && l0 >= -tolerance) return c;
   }
@@ -145,23 +166,37 @@ int InjectionProjector::locate(const Eigen::Vector3d& x, double tolerance) const
 }
 
 std::vector<int> InjectionProjector::vertices_near(const Eigen::Vector3d& x, double distance) const {
-  std::array<int, 3> b0{}, b1{};
-  for (int k = 0; k < 3; ++k) {
-    b0[k] = std::clamp(static_cast<int>(std::floor((x(k) - distance - lower_(k)) / vertex_bucket_)), 0, vertex_dims_[k] - 1);
-    b1[k] = std::clamp(static_cast<int>(std::floor((x(k) + distance - lower_(k)) / vertex_bucket_)), 0, vertex_dims_[k] - 1);
-  }
-  std::vector<int> out;
   const double d2 = distance * distance;
-  for (int z = b0[2]; z <= b1[2]; ++z)
-    for (int y = b0[1]; y <= b1[1]; ++y)
-      for (int xx = b0[0]; xx <= b1[0]; ++xx)
-        for (int i : vertex_buckets_[(static_cast<std::size_t>(z) * vertex_dims_[1] + y) * vertex_dims_[0] + xx])
-          if ((mesh_.vertices[i] - x).squaredNorm() <= d2) out.push_back(i);
+  const auto index = [&](int k, double v) {
+    return std::clamp(static_cast<int>(std::floor((v - lower_(k)) / vertex_bucket_)), 0, vertex_dims_[k] - 1);
+  };
+  // the squared distance from x to the slab of bucket index b along axis k
+  const auto gap2 = [&](int k, int b) {
+    const double lo = lower_(k) + b * vertex_bucket_, hi = lo + vertex_bucket_;
+    const double g = x(k) < lo ? lo - x(k) : (x(k) > hi ? x(k) - hi : 0.0);
+    return g * g;
+  };
+  std::vector<int> out;
+  for (int z = index(2, x(2) - distance); z <= index(2, x(2) + distance); ++z) {
+    const double gz = gap2(2, z);
+    if (gz > d2) continue;
+    for (int y = index(1, x(1) - distance); y <= index(1, x(1) + distance); ++y) {
+      const double gy = gz + gap2(1, y);
+      if (gy > d2) continue;
+      // the row's buckets along x that reach within the distance: one contiguous range
+      const double reach = std::sqrt(d2 - gy);
+      const std::size_t row = (static_cast<std::size_t>(z) * vertex_dims_[1] + y) * vertex_dims_[0];
+      const int first = vertex_start_[row + index(0, x(0) - reach)], last = vertex_start_[row + index(0, x(0) + reach) + 1];
+      for (int at = first; at < last; ++at)
+        if ((bucket_vertices_[at] - x).squaredNorm() <= d2) out.push_back(vertex_ids_[at]);
+    }
+  }
   return out;
 }
 
 InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0, double dose, bool reduce,
-                                                       double reduce_core_radii) const {
+                                                       double reduce_core_radii,
+                                                       const std::vector<double>& inner_radii) const {
   if (!(dose > 0.0)) throw InputError("dose must be positive, got " + std::to_string(dose));
   Result res;
   res.cell = locate(x0);
@@ -191,7 +226,16 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
       tail_norm2 += lumped_(i) * g * g;
     }
   }
-  std::sort(local.begin(), local.end());  // increasing, so the sums read the stored rows in order
+  // increasing, so the sums read the stored rows in order: through a bitmap of the vertices,
+  // a few hundred words where a comparison sort of the core costs more than the scan
+  {
+    std::vector<std::uint64_t> marked((static_cast<std::size_t>(mesh_.n_vertices()) + 63) / 64, 0);
+    for (int i : local) marked[static_cast<std::size_t>(i) >> 6] |= std::uint64_t{1} << (i & 63);
+    local.clear();
+    for (std::size_t w = 0; w < marked.size(); ++w)
+      for (std::uint64_t bits = marked[w]; bits != 0; bits &= bits - 1)
+        local.push_back(static_cast<int>(w * 64 + static_cast<std::size_t>(std::countr_zero(bits))));
+  }
   res.n_local = static_cast<int>(local.size());
   Eigen::VectorXd g(local.size()), d2(local.size());
   for (std::size_t m = 0; m < local.size(); ++m) {
@@ -221,29 +265,51 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
     return out_integral > 0.0 ? scale_full * std::sqrt(out_norm2) + (scale - scale_full) * std::sqrt(std::max(0.0, core_norm2))
                               : 0.0;
   };
-  double integral = 0.0, norm2 = 0.0;
-  // a0 on a smaller core first (g_all then holds it only), its tail: the rest of the core and beyond
-  std::vector<int> inner;
-  Eigen::VectorXd g_inner;
-  double inner_integral = 0.0, inner_norm2 = 0.0, inner_out_integral = tail_integral, inner_out_norm2 = tail_norm2;
-  const bool smaller = reduce && reduce_core_radii > 0.0 && reduce_core_radii < core_;
-  if (smaller) {
-    if (!(reduce_core_radii >= 1.0)) throw InputError("injection: a0 core below 1 radius");
-    const double inner2 = reduce_core_radii * reduce_core_radii * r2;
+  // the bolus on a smaller core: the rest of the core joins the tail (before the core's own
+  // sums: g_all then holds the smaller core only)
+  struct Inner {
+    std::vector<int> dofs;
+    Eigen::VectorXd g;
+    double integral = 0.0, norm2 = 0.0, out_integral = 0.0, out_norm2 = 0.0;
+  };
+  const auto inner_core = [&](double radii, const char* what) {
+    if (!(radii >= 1.0 && radii < core_))
+      throw InputError(std::string("injection: ") + what + " core of " + std::to_string(radii) +
+                       " radii, expected at least 1 and below the core's " + std::to_string(core_));
+    const double inner2 = radii * radii * r2;
+    Inner in;
+    in.out_integral = tail_integral;
+    in.out_norm2 = tail_norm2;
     std::vector<double> gi;
     for (std::size_t m = 0; m < local.size(); ++m) {
+      const double gm = g(static_cast<Eigen::Index>(m));
       if (d2(static_cast<Eigen::Index>(m)) <= inner2) {
-        inner.push_back(local[m]);
-        gi.push_back(g(static_cast<Eigen::Index>(m)));
+        in.dofs.push_back(local[m]);
+        gi.push_back(gm);
       } else {
-        inner_out_integral += lumped_(local[m]) * g(static_cast<Eigen::Index>(m));
-        inner_out_norm2 += lumped_(local[m]) * g(static_cast<Eigen::Index>(m)) * g(static_cast<Eigen::Index>(m));
+        in.out_integral += lumped_(local[m]) * gm;
+        in.out_norm2 += lumped_(local[m]) * gm * gm;
       }
     }
-    g_inner = Eigen::Map<const Eigen::VectorXd>(gi.data(), static_cast<Eigen::Index>(gi.size()));
-    if (inner.empty()) throw InputError("injection: no vertex within the a0 core");
-    sums(inner, g_inner, inner_integral, inner_norm2);
+    if (in.dofs.empty()) throw InputError(std::string("injection: no vertex within the ") + what + " core");
+    in.g = Eigen::Map<const Eigen::VectorXd>(gi.data(), static_cast<Eigen::Index>(gi.size()));
+    sums(in.dofs, in.g, in.integral, in.norm2);
+    for (int i : in.dofs) g_all(i) = 0.0;
+    return in;
+  };
+  for (double radii : inner_radii) {
+    Inner in = inner_core(radii, "inner");
+    Result::InnerCore c;
+    c.radii = radii;
+    c.values = (dose / in.integral) * in.g;
+    c.tail_norm = distance_to_full(in.integral, in.norm2, in.out_integral, in.out_norm2);
+    c.dofs = std::move(in.dofs);
+    res.inner.push_back(std::move(c));
   }
+  const bool smaller = reduce && reduce_core_radii > 0.0 && reduce_core_radii < core_;
+  Inner a0_core;
+  if (smaller) a0_core = inner_core(reduce_core_radii, "a0");
+  double integral = 0.0, norm2 = 0.0;
   sums(local, g, integral, norm2);
   const double scale = dose / integral;
   res.norm_squared = norm2 * scale * scale;
@@ -255,12 +321,12 @@ InjectionProjector::Result InjectionProjector::project(const Eigen::Vector3d& x0
   if (reduce) {
     // ||c0_full - Phi a0|| <= ||c0_core - Phi a0|| + ||c0_full - c0_core||, the first by Phi's M-orthonormality
     if (smaller) {
-      const double s = dose / inner_integral;
-      la::gathered_combination(mass_basis_t_, inner, g_inner, res.reduced);
+      const double s = dose / a0_core.integral;
+      la::gathered_combination(mass_basis_t_, a0_core.dofs, a0_core.g, res.reduced);
       res.reduced *= s;
-      res.projection_error = std::sqrt(std::max(0.0, inner_norm2 * s * s - res.reduced.squaredNorm())) +
-                             distance_to_full(inner_integral, inner_norm2, inner_out_integral, inner_out_norm2);
-      res.n_reduced = static_cast<int>(inner.size());
+      res.projection_error = std::sqrt(std::max(0.0, a0_core.norm2 * s * s - res.reduced.squaredNorm())) +
+                             distance_to_full(a0_core.integral, a0_core.norm2, a0_core.out_integral, a0_core.out_norm2);
+      res.n_reduced = static_cast<int>(a0_core.dofs.size());
     } else {
       la::gathered_combination(mass_basis_t_, local, g, res.reduced);
       res.reduced *= scale;

@@ -74,13 +74,25 @@ public:
     double tail_norm = 0.0;           ///< bound of ||c0_full - c0||_M (file comment); 0 without a core
     double projection_error = 0.0;    ///< bound of ||c0_full - Phi a0||_M (Phi M-orthonormal)
     int n_reduced = 0;                ///< vertices of a0's sum
+    /// The bolus on each smaller core project() was asked for: its vertices (increasing), the
+    /// Gaussian there scaled to the dose, and the bound of its M-distance to the full bolus.
+    struct InnerCore {
+      double radii = 0.0;
+      std::vector<int> dofs;
+      Eigen::VectorXd values;
+      double tail_norm = 0.0;
+    };
+    std::vector<InnerCore> inner;
   };
   /// @param[in] reduce  false: skip a0 = Phi^T M c0 (the r x support sum; Result::reduced empty)
   /// @param[in] reduce_core_radii  > 0 and below the core: a0 of the bolus on this smaller core (a
   ///   caller that needs a0 for the estimate only, where its distance to the full bolus, in
   ///   projection_error, is far below the projection error itself)
+  /// @param[in] inner_radii  smaller cores (each >= 1 and below the core) on which the bolus is
+  ///   also wanted (Result::inner), for sums whose results tolerate its distance to the full bolus
   /// @throws InputError naming the location if x0 is outside the mesh or the bolus is unresolved
-  Result project(const Eigen::Vector3d& x0_m, double dose, bool reduce = true, double reduce_core_radii = 0.0) const;
+  Result project(const Eigen::Vector3d& x0_m, double dose, bool reduce = true, double reduce_core_radii = 0.0,
+                 const std::vector<double>& inner_radii = {}) const;
   /// Cell containing x (-1 if none), tolerance relative to the cell size.
   int locate(const Eigen::Vector3d& x_m, double tolerance = 1e-9) const;
   double radius_m() const { return radius_; }
@@ -94,12 +106,19 @@ private:
   Eigen::MatrixXd mass_basis_t_;   ///< (M Phi)^T, r x n: column i = row i of M Phi
   Eigen::VectorXd lumped_;         ///< M 1
   std::vector<std::uint32_t> vertex_regions_;  ///< bit t set: the vertex touches a cell of region t
+  /// per cell the affine map to its barycentric coordinates, xi = B x + b (3 x 4: [B | b]);
+  /// a query locates ~15 points (the bolus' wall check), each against the cells of a bucket
+  std::vector<Eigen::Matrix<double, 3, 4>> barycentric_maps_;
   SparseMatrix mass_;
   // bucket grids
   Eigen::Vector3d lower_;
   double vertex_bucket_ = 0.0, cell_bucket_ = 0.0;
   std::array<int, 3> vertex_dims_{}, cell_dims_{};
-  std::vector<std::vector<int>> vertex_buckets_, cell_buckets_;
+  std::vector<std::vector<int>> cell_buckets_;
+  /// vertices sorted by bucket (x fastest): bucket b holds vertex_ids_[vertex_start_[b] ..
+  /// vertex_start_[b + 1]), so a row of buckets along x is one contiguous range
+  std::vector<int> vertex_start_, vertex_ids_;
+  std::vector<Eigen::Vector3d> bucket_vertices_;  ///< their positions, in that order
 };
 
 }  // namespace aqueous::rom

@@ -49,13 +49,15 @@ Command add_verify_command(CLI::App& root) {
             const rom::VerifyReport report = rom::verify_reduced_model(sc, fo, model, settings, log);
             const nlohmann::json summary =
                 rom::write_verify_files(report, *rom_path, std::filesystem::path(opts->out_dir));
-            std::printf("%-10s %5s %10s %10s %10s %15s %10s %10s\n", "route", "rank", "max relL2", "max |ret|", "max |CV|",
-                        "effectivity", "ROM ms(est)", "speed-up");
+            std::printf("%-10s %5s %10s %10s %10s %15s %10s %10s %10s\n", "route", "rank", "max relL2", "max |ret|",
+                        "max |CV|", "effectivity", "ROM ms(est)", "speed-up", "cold ms");
             for (const auto& [route, x] : summary["routes"].items())
-              std::printf("%-10s %5d %10.2e %10.2e %10.2e %7.2f-%-7.2f %10.3f %10.3g\n", route.c_str(), x["rank"].get<int>(),
-                          x["max_true_rel_l2"].get<double>(), x["max_abs_retention_error"].get<double>(),
-                          x["max_abs_cv_error"].get<double>(), x["effectivity_min"].get<double>(),
-                          x["effectivity_max"].get<double>(), x["max_rom_ms"].get<double>(), x["min_speed_up"].get<double>());
+              std::printf("%-10s %5d %10.2e %10.2e %10.2e %7.2f-%-7.2f %10.3f %10.3g %10.3f\n", route.c_str(),
+                          x["rank"].get<int>(), x["max_true_rel_l2"].get<double>(),
+                          x["max_abs_retention_error"].get<double>(), x["max_abs_cv_error"].get<double>(),
+                          x["effectivity_min"].get<double>(), x["effectivity_max"].get<double>(),
+                          x["max_rom_ms"].get<double>(), x["min_speed_up"].get<double>(),
+                          x["max_rom_ms_first"].get<double>());
             std::printf("verify: wrote %s/verify.csv and verify.json\n", opts->out_dir.c_str());
             return 0;
           }};

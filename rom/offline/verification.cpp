@@ -84,7 +84,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
     const RouteModel& m = model.route(route);
     RouteEvaluator ev = model.evaluator(route);
     double max_rel = 0, max_ret = 0, max_cv = 0, eff_min = 1e300, eff_max = 0, min_speed = 1e300, max_rom_ms = 0;
-    double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300;
+    double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300, max_rom_ms_first = 0;
     int n_under = 0;
     for (int k = 0; k < settings.samples; ++k) {
       eye::TransportRequest r = verify_sample(route_name, m, locator, sc.transport.injection_radius_m, rng);
@@ -101,6 +101,10 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
       const QueryResult res = ev.evaluate(rq.query);
       Query q_timed = rq.query;  // the timed query keeps no states
       q_timed.keep_states = false;
+      // The full-order run has just pushed the model's matrices out of the caches, where a query
+      // among others (exploration, a batch, bench rom) finds them. So the lean query runs twice:
+      // the speed-up is of the second; the first, cold, is kept as rom_ms_first.
+      const double rom_ms_first = ev.evaluate(q_timed).solve_s * 1e3;
       const QueryResult timing_only = ev.evaluate(q_timed);
       q_timed.estimate = false;
       const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // no estimate
@@ -124,6 +128,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
       if (eff < 1.0) ++n_under;
       min_speed = std::min(min_speed, speed);
       max_rom_ms = std::max(max_rom_ms, rom_ms);
+      max_rom_ms_first = std::max(max_rom_ms_first, rom_ms_first);
       max_rom_ms_outputs = std::max(max_rom_ms_outputs, rom_ms_outputs);
       VerifySample s;
       s.route = route_name;
@@ -140,6 +145,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
       s.cv_error_estimate = cv_estimate;
       s.full_order_s = full_s;
       s.rom_ms = rom_ms;
+      s.rom_ms_first = rom_ms_first;
       s.rom_ms_without_estimate = rom_ms_outputs;
       s.speed_up = speed;
       s.rom_ms_outputs_only = outputs_only_s * 1e3;
@@ -157,7 +163,7 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
         {"samples", settings.samples}, {"rank", m.rank()},
         {"max_true_rel_l2", max_rel}, {"max_abs_retention_error", max_ret}, {"max_abs_cv_error", max_cv},
         {"effectivity_min", eff_min}, {"effectivity_max", eff_max}, {"samples_estimate_below_true", n_under},
-        {"min_speed_up", min_speed}, {"max_rom_ms", max_rom_ms}, {"max_rom_ms_without_estimate", max_rom_ms_outputs},
+        {"min_speed_up", min_speed}, {"max_rom_ms", max_rom_ms}, {"max_rom_ms_first", max_rom_ms_first}, {"max_rom_ms_without_estimate", max_rom_ms_outputs},
         {"max_rom_ms_outputs_only", max_rom_ms_outputs_only}, {"min_speed_up_outputs_only", min_speed_outputs_only},
         {"targets", {{"retention_le_0.01", max_ret <= 0.01}, {"cv_le_0.02", max_cv <= 0.02},
                      {"rel_l2_le_0.02", max_rel <= 0.02},
@@ -179,12 +185,12 @@ nlohmann::json write_verify_files(const VerifyReport& report, const std::string&
                     {"route", "sample", "timescale_s", "location", "rank", "true_rel_l2", "estimate_rel_l2",
                      "effectivity", "max_abs_retention_error", "retention_error_estimate", "max_abs_cv_error",
                      "cv_error_estimate", "full_order_s", "rom_ms", "rom_ms_without_estimate", "speed_up",
-                     "rom_ms_outputs_only", "speed_up_outputs_only"});
+                     "rom_ms_outputs_only", "speed_up_outputs_only", "rom_ms_first"});
   for (const VerifySample& x : report.samples)
     csv.add_row({io::CsvCell(x.route), double(x.sample), x.timescale_s, io::CsvCell(x.location), double(x.rank),
                  x.true_rel_l2, x.estimate_rel_l2, x.effectivity, x.max_abs_retention_error, x.retention_error_estimate,
                  x.max_abs_cv_error, x.cv_error_estimate, x.full_order_s, x.rom_ms, x.rom_ms_without_estimate,
-                 x.speed_up, x.rom_ms_outputs_only, x.speed_up_outputs_only});
+                 x.speed_up, x.rom_ms_outputs_only, x.speed_up_outputs_only, x.rom_ms_first});
   nlohmann::json summary = report.summary;
   csv.commit();
   summary["rom"] = rom_path;

@@ -45,6 +45,7 @@ struct VerifySample {
   double max_abs_cv_error = 0, cv_error_estimate = 0;
   double full_order_s = 0, rom_ms = 0, rom_ms_without_estimate = 0, speed_up = 0;
   double rom_ms_outputs_only = 0, speed_up_outputs_only = 0;
+  double rom_ms_first = 0;  ///< the same query as rom_ms, run first after the full order (cold caches)
 };
 
 struct VerifyReport {

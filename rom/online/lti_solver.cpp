@@ -74,14 +74,14 @@ LtiPropagator::LtiPropagator(const Eigen::MatrixXd& mass_r, const Eigen::MatrixX
     rep_complex_.clear();
     return;
   }
-  // the rows of V^-1 of the representatives, as real and imaginary parts: z = V^-1 a of a
-  // real a costs 2 r n_rep real flops instead of a complex r x r product
+  // the rows of V^-1 of the representatives, the real part of a real mode's, the real and
+  // imaginary parts of a pair's in the pair's two columns: z = V^-1 a of a real a is one real
+  // r x r product
   const Eigen::MatrixXcd V_inverse = vlu.inverse();
-  inverse_re_.resize(static_cast<Eigen::Index>(rep_.size()), r);
-  inverse_im_.resize(static_cast<Eigen::Index>(rep_.size()), r);
+  to_modal_.resize(r, r);
   for (std::size_t m = 0; m < rep_.size(); ++m) {
-    inverse_re_.row(static_cast<Eigen::Index>(m)) = V_inverse.row(rep_[m]).real();
-    inverse_im_.row(static_cast<Eigen::Index>(m)) = V_inverse.row(rep_[m]).imag();
+    to_modal_.row(rep_column_[m]) = V_inverse.row(rep_[m]).real();
+    if (rep_complex_[m]) to_modal_.row(rep_column_[m] + 1) = V_inverse.row(rep_[m]).imag();
   }
   map_ = VR;
   map_column_norms_ = map_.colwise().norm().transpose();
@@ -105,9 +105,10 @@ Eigen::MatrixXd LtiPropagator::coordinates_modal(const Eigen::VectorXd& a0, cons
   const Eigen::Index r = rank();
   // modal coordinates of the representatives (index m, not the eigenvalue index)
   auto modal = [&](const Eigen::VectorXd& v) {
-    const Eigen::VectorXd re = inverse_re_ * v, im = inverse_im_ * v;
-    Eigen::VectorXcd z(re.size());
-    for (Eigen::Index m = 0; m < re.size(); ++m) z(m) = cd(re(m), im(m));
+    const Eigen::VectorXd zs = to_modal_ * v;
+    Eigen::VectorXcd z(static_cast<Eigen::Index>(rep_.size()));
+    for (std::size_t m = 0; m < rep_.size(); ++m)
+      z(static_cast<Eigen::Index>(m)) = cd(zs(rep_column_[m]), rep_complex_[m] ? zs(rep_column_[m] + 1) : 0.0);
     return z;
   };
   const Eigen::VectorXcd z0 = modal(a0);
@@ -254,16 +255,23 @@ Eigen::MatrixXd LtiPropagator::free_decay_sum(const Eigen::MatrixXd& G, double h
 LtiPropagator::TruncatedDecay LtiPropagator::free_decay_truncated(const Eigen::VectorXd& a0, double h, int steps,
                                                                   const Eigen::VectorXd& weights, double tolerance) const {
   if (!modal_) throw InputError("free decay: the reduced model has no modal coordinates");
+  if (a0.size() != rank()) throw InputError("free decay: a0 of size r");
+  return free_decay_truncated_modal(to_modal_ * a0, h, steps, weights, tolerance);
+}
+
+LtiPropagator::TruncatedDecay LtiPropagator::free_decay_truncated_modal(const Eigen::VectorXd& z0, double h, int steps,
+                                                                        const Eigen::VectorXd& weights,
+                                                                        double tolerance) const {
+  if (!modal_) throw InputError("free decay: the reduced model has no modal coordinates");
   const Eigen::Index r = rank();
-  if (a0.size() != r || weights.size() != r || steps < 1 || !(h >= 0.0) || !(tolerance >= 0.0))
-    throw InputError("free decay: a0 and weights of size r, steps >= 1, h >= 0, tolerance >= 0");
+  if (z0.size() != r || weights.size() != r || steps < 1 || !(h >= 0.0) || !(tolerance >= 0.0))
+    throw InputError("free decay: z0 and weights of size r, steps >= 1, h >= 0, tolerance >= 0");
   const std::size_t M = rep_.size();
-  const Eigen::VectorXd re0 = inverse_re_ * a0, im0 = inverse_im_ * a0;
   std::vector<double> sr(M), si(M), zr(M), zi(M), dr(M), di(M), log_rate(M), weight(M), suffix(M + 1, 0.0);
   for (std::size_t m = 0; m < M; ++m) {
     const cd step = std::exp(-lambda_(rep_[m]) * h);
     sr[m] = step.real(), si[m] = step.imag();
-    zr[m] = re0(static_cast<Eigen::Index>(m)), zi[m] = im0(static_cast<Eigen::Index>(m));
+    zr[m] = z0(rep_column_[m]), zi[m] = rep_complex_[m] ? z0(rep_column_[m] + 1) : 0.0;
     dr[m] = 1.0, di[m] = 0.0;  // step^n, by recurrence while the mode is kept
     log_rate[m] = -lambda_(rep_[m]).real() * h;  // log |step|
     const int c = rep_column_[m];

@@ -88,6 +88,13 @@ public:
   /// @throws InputError on the fallback path, or weights of the wrong size
   TruncatedDecay free_decay_truncated(const Eigen::VectorXd& a0, double h, int steps, const Eigen::VectorXd& weights,
                                       double tolerance) const;
+  /// The same from the modal coordinates z0 = to_modal() a0 (a caller that has folded the
+  /// transform into its own data).
+  TruncatedDecay free_decay_truncated_modal(const Eigen::VectorXd& z0, double h, int steps,
+                                            const Eigen::VectorXd& weights, double tolerance) const;
+  /// Modal path: z = V^-1 a in the layout of zeta at t = 0 (Re z of each real mode and of one
+  /// of each conjugate pair, Im z of the pair in the next row); r x r. Empty on the fallback.
+  const Eigen::MatrixXd& to_modal() const { return to_modal_; }
 
   /// int_0^t w . a dt at each time, from zeta(t): (see file comment)
   ///   = (A_r^-T w) . (sum_k b_k m0_k (1 - e^{-k_k t}) - M_r (a(t) - a0)).
@@ -111,7 +118,7 @@ private:
   std::vector<int> rep_;            ///< index into lambda_
   std::vector<int> rep_column_;     ///< first column of the mode in zeta
   std::vector<bool> rep_complex_;
-  Eigen::MatrixXd inverse_re_, inverse_im_;  ///< Re, Im of the representatives' rows of V^-1
+  Eigen::MatrixXd to_modal_;        ///< z = V^-1 a in zeta's layout (to_modal())
   Eigen::MatrixXd map_;
   Eigen::VectorXd map_column_norms_;
   Eigen::MatrixXd map_factor_;

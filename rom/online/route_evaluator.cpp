@@ -39,6 +39,12 @@ constexpr double kBolusCoreRadii = 4.5;
 /// 10-20 %, from a sum over 5-10 times fewer vertices.
 constexpr double kInitialProjectionCoreRadii = 3.0;
 
+/// The hand-over's sum a(t_1) = Phi^T M S c0 on the bolus within 3.5 R: its distance to the full
+/// bolus (~3e-5 of its norm, coarse eye) joins a(t_1)'s bound, which then starts a propagated
+/// error of ~10 % of the norm; the field it gives moves by less than that distance. The
+/// output adjoint keeps the 4.5 R core, whose error bounds are 4-5 orders tighter.
+constexpr double kHandoverCoreRadii = 3.5;
+
 std::vector<double> trapezoid(const std::vector<double>& t) { return trapezoid_weights(t); }
 
 /// The step of a uniform grid (relative 1e-12), 0 if the grid is not uniform or has fewer than 2 times.
@@ -100,6 +106,11 @@ struct detail::EvaluatorFlow {
     }
   };
   mutable FieldDecaySum field_decay_sum;
+  /// The hand-over's a(t_1) = diag(vol) C_1^T U^T c0 (output_adjoint.hpp, C_1 the columns of
+  /// t_1), taken to modal coordinates with it: z(t_1) = V^-1 a(t_1) = H_z (U^T c0), H_z r x r_d.
+  /// One product per query instead of two; at the reference flow on the modal path only.
+  Eigen::MatrixXd handover_to_modal;
+  double handover_truncation = 0.0;  ///< ||(vol_j rho_j(t_1))_j||: a(t_1)'s bound is this times ||c0||_2
 };
 
 RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, const SparseMatrix* mass)
@@ -182,6 +193,20 @@ const detail::EvaluatorFlow& RouteEvaluator::flow(const Query& q) {
     for (double& s : from_1) s -= t[1];
     const double h = uniform_step(from_1);
     if (h > 0.0) c->field_decay_sum.build(*c->propagator, h, static_cast<int>(from_1.size()));
+  }
+  if (m.injection && !m.injection->handover.empty() && c->reference && c->propagator->modal()) {
+    const OutputAdjoint& ho = m.injection->handover;
+    const Eigen::Index n_out = static_cast<Eigen::Index>(ho.names.size()), n_t = ho.n_times();
+    if (n_out == m.rank()) {
+      Eigen::MatrixXd C1(ho.rank(), n_out);  // diag(vol) C_1^T, transposed
+      Eigen::VectorXd rho(n_out);
+      for (Eigen::Index j = 0; j < n_out; ++j) {
+        C1.col(j) = ho.volumes_m3[static_cast<std::size_t>(j)] * ho.coefficients.col(j * n_t + n_t - 1);
+        rho(j) = ho.volumes_m3[static_cast<std::size_t>(j)] * ho.truncation(j, n_t - 1);
+      }
+      c->handover_to_modal = c->propagator->to_modal() * C1.transpose();
+      c->handover_truncation = rho.norm();
+    }
   }
   cache_ = std::move(c);
   return *cache_;
@@ -360,9 +385,9 @@ struct ReducedSource {
 /// Injection: the bolus c0 at the query's point, projected (sources.hpp); a0 on a core of
 /// a0_core_radii (0: the bolus' own core).
 ReducedSource injection_source(const RouteModel& m, const InjectionProjector& projector, const Query& q,
-                               double a0_core_radii, QueryResult& res) {
+                               double a0_core_radii, const std::vector<double>& inner_radii, QueryResult& res) {
   ReducedSource src;
-  src.bolus = projector.project(q.location_m, q.dose, true, a0_core_radii);
+  src.bolus = projector.project(q.location_m, q.dose, true, a0_core_radii, inner_radii);
   src.a0 = src.bolus.reduced;
   res.initial_error = src.bolus.projection_error;  // ||c0 - Phi a0||_M
   if (outside_injection_box(m.trained, q.location_m))
@@ -530,21 +555,39 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
   }
   res.exact_initial = plan.exact_initial;
   if (plan.handover) {
-    Eigen::VectorXd a1;
-    if (q.handover_coefficients) {
-      a1 = *q.handover_coefficients;
-    } else {
-      const AdjointOutputs h = evaluate_output_adjoint(inj.handover, ic.dofs, ic.values);
-      a1 = h.value.rightCols(1);
-      out.a1_bound = h.bound.rightCols(1).norm() + ic.tail_norm;  // |Phi^T M S d| <= ||d||_M
-    }
     out.t_from_1.assign(t.begin() + 1, t.end());
     for (double& s : out.t_from_1) s -= t[1];
     // a free decay: on a uniform grid, only the coordinates the residual keeps are computed
     const double h = uniform_step(out.t_from_1);
-    if (fc.propagator->modal() && fc.has_residual && h > 0.0 && out.t_from_1.size() >= 3)
-      out.decay = fc.propagator->free_decay_truncated(a1, h, static_cast<int>(out.t_from_1.size()),
-                                                      fc.residual.residual_weights(), ResidualForm::kTruncation);
+    const bool truncated = fc.propagator->modal() && fc.has_residual && h > 0.0 && out.t_from_1.size() >= 3;
+    // a(t_1), or straight its modal coordinates where nothing else needs it
+    const bool to_modal = truncated && !q.keep_states && !q.handover_coefficients && fc.handover_to_modal.size() > 0;
+    Eigen::VectorXd a1, z1;
+    if (q.handover_coefficients) {
+      a1 = *q.handover_coefficients;
+    } else {
+      // on the smaller core where the projection made one (kHandoverCoreRadii)
+      const bool inner = !ic.inner.empty();
+      const std::vector<int>& dofs = inner ? ic.inner[0].dofs : ic.dofs;
+      const Eigen::VectorXd& values = inner ? ic.inner[0].values : ic.values;
+      const double core_distance = inner ? ic.inner[0].tail_norm : ic.tail_norm;
+      // |Phi^T M S d| <= ||d||_M
+      if (to_modal) {
+        z1 = fc.handover_to_modal * adjoint_projection(inj.handover, dofs, values);
+        out.a1_bound = fc.handover_truncation * values.norm() + core_distance;
+      } else {
+        const AdjointOutputs ho = evaluate_output_adjoint(inj.handover, dofs, values);
+        a1 = ho.value.rightCols(1);
+        out.a1_bound = ho.bound.rightCols(1).norm() + core_distance;
+      }
+    }
+    const int steps = static_cast<int>(out.t_from_1.size());
+    if (to_modal)
+      out.decay = fc.propagator->free_decay_truncated_modal(z1, h, steps, fc.residual.residual_weights(),
+                                                            ResidualForm::kTruncation);
+    else if (truncated)
+      out.decay = fc.propagator->free_decay_truncated(a1, h, steps, fc.residual.residual_weights(),
+                                                      ResidualForm::kTruncation);
     if (!out.decay || q.keep_states) out.zeta_handover = fc.propagator->coordinates(a1, {}, out.t_from_1);
     res.handover = true;
   }
@@ -697,7 +740,10 @@ QueryResult RouteEvaluator::evaluate(const Query& q) {
   InjectionPlan plan = injection ? plan_injection(m, enrichment_, fc, nullptr, q, res) : InjectionPlan{};
   // where Phi a0 serves the estimate on [t_0, t_1] only, a0 of the bolus on a smaller core will do
   const double a0_core = plan.a0_until_t1(fc) && !q.enrich_field ? kInitialProjectionCoreRadii : 0.0;
-  const ReducedSource src = injection ? injection_source(m, *injection_, q, a0_core, res) : release_source(m, q, res);
+  const std::vector<double> inner_radii =
+      plan.handover && !q.handover_coefficients ? std::vector<double>{kHandoverCoreRadii} : std::vector<double>{};
+  const ReducedSource src =
+      injection ? injection_source(m, *injection_, q, a0_core, inner_radii, res) : release_source(m, q, res);
   if (injection) plan = plan_injection(m, enrichment_, fc, &src, q, res);
   if (!fc.reference) res.warnings.push_back("flow or diffusivity differs from the reference the model was trained at");
 

@@ -158,6 +158,20 @@ TEST(RomSources, BolusOnACoreKnowsItsDistanceToTheFullBolus) {
     }
     EXPECT_EQ(r.values.size(), r.n_local);       // the values stay on the bolus' core
   }
+  // the bolus on inner cores, beside a0 on its own: each is the bolus of a projector with that core
+  const rom::InjectionProjector::Result nested = proj.project(x0, dose, true, 3.0, {3.5, 2.0});
+  ASSERT_EQ(nested.inner.size(), 2u);
+  for (const auto& in : nested.inner) {
+    const rom::InjectionProjector::Result alone = rom::InjectionProjector(mesh, M, Phi, R, in.radii).project(x0, dose);
+    EXPECT_EQ(in.dofs, alone.dofs) << in.radii;
+    EXPECT_LT((in.values - alone.values).norm(), 1e-13 * alone.values.norm()) << in.radii;
+    EXPECT_NEAR(in.tail_norm, alone.tail_norm, 1e-12 * alone.tail_norm) << in.radii;
+  }
+  const rom::InjectionProjector::Result a0_alone = proj.project(x0, dose, true, 3.0);
+  EXPECT_EQ(nested.projection_error, a0_alone.projection_error);  // the inner cores change nothing else
+  EXPECT_EQ(nested.values, a0_alone.values);
+  EXPECT_THROW(proj.project(x0, dose, true, 0.0, {0.5}), InputError);
+  EXPECT_THROW(proj.project(x0, dose, true, 0.0, {4.5}), InputError);
   EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 0.5), InputError);
   EXPECT_THROW(rom::InjectionProjector(mesh, M, Phi, R, 7.0), InputError);
 }
