@@ -65,8 +65,10 @@ struct TrainSettings {
   double implant_grid_step_deg = 3.0;  ///< angle step of the interpolated implant source
   /// injection: early transients of this many boluses at random points of the training box
   /// (rom/offline/bolus_transients.hpp), POD-compressed to at most transient_modes prescribed vectors
+  /// (250: a rank of ~270 on the coarse eye, whose field query meets 1e4 speed-up and 1 % error;
+  /// 400 cuts the error by a quarter at 1.6x the query time, docs/rom.md)
   int transient_boluses = 200;
-  int transient_modes = 400;
+  int transient_modes = 250;
   std::filesystem::path work_dir;   ///< run folders
 };
 

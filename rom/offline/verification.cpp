@@ -86,6 +86,8 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
     double max_rel = 0, max_ret = 0, max_cv = 0, eff_min = 1e300, eff_max = 0, min_speed = 1e300, max_rom_ms = 0;
     double max_rom_ms_outputs = 0, max_rom_ms_outputs_only = 0, min_speed_outputs_only = 1e300, max_rom_ms_first = 0;
     int n_under = 0;
+    std::vector<Query> lean_queries;  // per sample, for the timed batch below
+    const std::size_t first_sample = report.samples.size();
     for (int k = 0; k < settings.samples; ++k) {
       eye::TransportRequest r = verify_sample(route_name, m, locator, sc.transport.injection_radius_m, rng);
       r.write_snapshots = false;
@@ -101,35 +103,19 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
       const QueryResult res = ev.evaluate(rq.query);
       Query q_timed = rq.query;  // the timed query keeps no states
       q_timed.keep_states = false;
-      // The full-order run has just pushed the model's matrices out of the caches, where a query
-      // among others (exploration, a batch, bench rom) finds them. So the lean query runs twice:
-      // the speed-up is of the second; the first, cold, is kept as rom_ms_first.
+      // right after the full-order run, which has pushed the model's data out of the caches
       const double rom_ms_first = ev.evaluate(q_timed).solve_s * 1e3;
-      const QueryResult timing_only = ev.evaluate(q_timed);
-      q_timed.estimate = false;
-      const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // no estimate
-      // retention + CV with their bounds, no field (Query::field: the injection skips the trajectory)
-      q_timed.estimate = true;
-      q_timed.field = false;
-      const double outputs_only_s = ev.evaluate(q_timed).solve_s;
-      const double speed_outputs_only = full_s / std::max(outputs_only_s, 1e-9);
-      max_rom_ms_outputs_only = std::max(max_rom_ms_outputs_only, outputs_only_s * 1e3);
-      min_speed_outputs_only = std::min(min_speed_outputs_only, speed_outputs_only);
+      lean_queries.push_back(q_timed);
       const TrueError te = true_error(m, res, full.states, model.mass, rq.query.dose, cv_functionals);
       const double retention_estimate = max_defined(res.retention_error), cv_estimate = max_defined(res.cv_error);
       const double eff = te.relative_field_error > 0 ? res.relative_field_error / te.relative_field_error : 0.0;
-      const double rom_ms = timing_only.solve_s * 1e3;
-      const double speed = full_s / std::max(timing_only.solve_s, 1e-9);
       max_rel = std::max(max_rel, te.relative_field_error);
       max_ret = std::max(max_ret, te.max_retention_error);
       max_cv = std::max(max_cv, te.max_cv_error);
       eff_min = std::min(eff_min, eff);
       eff_max = std::max(eff_max, eff);
       if (eff < 1.0) ++n_under;
-      min_speed = std::min(min_speed, speed);
-      max_rom_ms = std::max(max_rom_ms, rom_ms);
       max_rom_ms_first = std::max(max_rom_ms_first, rom_ms_first);
-      max_rom_ms_outputs = std::max(max_rom_ms_outputs, rom_ms_outputs);
       VerifySample s;
       s.route = route_name;
       s.sample = k;
@@ -144,20 +130,41 @@ VerifyReport verify_reduced_model(const scenario::Scenario& sc, const FullOrderS
       s.max_abs_cv_error = te.max_cv_error;
       s.cv_error_estimate = cv_estimate;
       s.full_order_s = full_s;
-      s.rom_ms = rom_ms;
       s.rom_ms_first = rom_ms_first;
-      s.rom_ms_without_estimate = rom_ms_outputs;
-      s.speed_up = speed;
-      s.rom_ms_outputs_only = outputs_only_s * 1e3;
-      s.speed_up_outputs_only = speed_outputs_only;
       report.samples.push_back(s);
       char msg[240];
       std::snprintf(msg, sizeof msg,
-                    "verify %s %d/%d (T %.3g s, L %s): rel L2 %.2e, estimate %.2e (eff %.2f), retention %.2e (est %.1e), CV %.2e (est %.1e), %.1f s vs %.3f ms",
+                    "verify %s %d/%d (T %.3g s, L %s): rel L2 %.2e, estimate %.2e (eff %.2f), retention %.2e (est %.1e), CV %.2e (est %.1e), %.1f s vs %.3f ms (first query)",
                     route_name.c_str(), k + 1, settings.samples, rq.query.timescale_s, rq.location_text.c_str(),
                     te.relative_field_error, res.relative_field_error, eff, te.max_retention_error, retention_estimate,
-                    te.max_cv_error, cv_estimate, full_s, rom_ms);
+                    te.max_cv_error, cv_estimate, full_s, rom_ms_first);
       log(msg);
+    }
+    // The speed-up is of a query among others, as in an exploration or bench rom: the samples'
+    // queries as one batch after the full-order runs, one untimed pass and one timed. Right
+    // after its full-order run (rom_ms_first) a query finds little of the model's data in the
+    // caches (docs/rom.md measures both).
+    for (const Query& q : lean_queries) (void)ev.evaluate(q);
+    for (std::size_t k = 0; k < lean_queries.size(); ++k) {
+      VerifySample& s = report.samples[first_sample + k];
+      Query q_timed = lean_queries[k];
+      const double rom_s = ev.evaluate(q_timed).solve_s;
+      q_timed.estimate = false;
+      const double rom_ms_outputs = ev.evaluate(q_timed).solve_s * 1e3;  // no estimate
+      // retention + CV with their bounds, no field (Query::field: the injection skips the trajectory)
+      q_timed.estimate = true;
+      q_timed.field = false;
+      const double outputs_only_s = ev.evaluate(q_timed).solve_s;
+      s.rom_ms = rom_s * 1e3;
+      s.rom_ms_without_estimate = rom_ms_outputs;
+      s.speed_up = s.full_order_s / std::max(rom_s, 1e-9);
+      s.rom_ms_outputs_only = outputs_only_s * 1e3;
+      s.speed_up_outputs_only = s.full_order_s / std::max(outputs_only_s, 1e-9);
+      min_speed = std::min(min_speed, s.speed_up);
+      max_rom_ms = std::max(max_rom_ms, s.rom_ms);
+      max_rom_ms_outputs = std::max(max_rom_ms_outputs, rom_ms_outputs);
+      max_rom_ms_outputs_only = std::max(max_rom_ms_outputs_only, s.rom_ms_outputs_only);
+      min_speed_outputs_only = std::min(min_speed_outputs_only, s.speed_up_outputs_only);
     }
     summary["routes"][route_name] = {
         {"samples", settings.samples}, {"rank", m.rank()},
