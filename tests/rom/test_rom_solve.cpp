@@ -194,6 +194,10 @@ TEST(RomSolve, ModalAndExponentialPathsAgreeAlsoAtResonance) {
   int n_complex = 0;
   for (int j = 0; j < r; ++j) n_complex += modal.eigenvalues()(j).imag() != 0.0;
   EXPECT_GT(n_complex, 0);
+  // V^-1 in zeta's layout (Re and Im of a pair in its two rows) inverts the coordinate map
+  ASSERT_EQ(modal.to_modal().rows(), r);
+  EXPECT_LT((modal.to_modal() * modal.coordinate_map() - Eigen::MatrixXd::Identity(r, r)).norm(), 1e-12 * r);
+  EXPECT_EQ(expm.to_modal().size(), 0);
   Eigen::VectorXd a0(r), b(r);
   for (int i = 0; i < r; ++i) {
     a0(i) = u(gen);
