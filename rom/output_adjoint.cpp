@@ -219,11 +219,17 @@ AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& a, const std::vector
   r.value.resize(n_out, n_t);
   r.bound.resize(n_out, n_t);
   for (int j = 0; j < n_out; ++j)
-    for (int k = 0; k < n_t; ++k) {
-      r.value(j, k) = a.volumes_m3[j] * y(static_cast<Eigen::Index>(j) * n_t + k);
-      r.bound(j, k) = a.volumes_m3[j] * a.truncation(j, k) * c0_norm;
-    }
+    for (int k = 0; k < n_t; ++k) r.value(j, k) = a.volumes_m3[j] * y(static_cast<Eigen::Index>(j) * n_t + k);
+  for (int k = 0; k < n_t; ++k) r.bound.col(k) = adjoint_truncation_bounds(a, k, c0_norm);
   return r;
+}
+
+Eigen::VectorXd adjoint_truncation_bounds(const OutputAdjoint& a, int k, double c0_norm) {
+  if (k < 0 || k >= a.n_times()) throw InputError("output adjoint: time index " + std::to_string(k) + " out of range");
+  Eigen::VectorXd bound(static_cast<Eigen::Index>(a.names.size()));
+  for (Eigen::Index j = 0; j < bound.size(); ++j)
+    bound(j) = a.volumes_m3[static_cast<std::size_t>(j)] * a.truncation(j, k) * c0_norm;
+  return bound;
 }
 
 }  // namespace aqueous::rom

@@ -85,6 +85,10 @@ struct AdjointOutputs {
 };
 AdjointOutputs evaluate_output_adjoint(const OutputAdjoint& adjoint, const std::vector<int>& dofs,
                                        const Eigen::VectorXd& values);
+/// The truncation bounds of every output at output time k for a c0 of Euclidean norm c0_norm,
+/// vol_j rho_j(t_k) ||c0||_2: evaluate_output_adjoint's bound(:, k), without the local sum.
+/// @throws InputError for k outside the adjoint's times
+Eigen::VectorXd adjoint_truncation_bounds(const OutputAdjoint& adjoint, int k, double c0_norm);
 /// U^T c0 of c0 given on some dofs: the local sum evaluate_output_adjoint starts from (a caller
 /// that folds C into its own data). @throws InputError on dofs out of range or sizes that differ
 Eigen::VectorXd adjoint_projection(const OutputAdjoint& adjoint, const std::vector<int>& dofs,

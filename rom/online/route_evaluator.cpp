@@ -110,7 +110,6 @@ struct detail::EvaluatorFlow {
   /// t_1), taken to modal coordinates with it: z(t_1) = V^-1 a(t_1) = H_z (U^T c0), H_z r x r_d.
   /// One product per query instead of two; at the reference flow on the modal path only.
   Eigen::MatrixXd handover_to_modal;
-  double handover_truncation = 0.0;  ///< ||(vol_j rho_j(t_1))_j||: a(t_1)'s bound is this times ||c0||_2
 };
 
 RouteEvaluator::RouteEvaluator(const RouteModel& model, const MeshData* mesh, const SparseMatrix* mass)
@@ -199,13 +198,9 @@ const detail::EvaluatorFlow& RouteEvaluator::flow(const Query& q) {
     const Eigen::Index n_out = static_cast<Eigen::Index>(ho.names.size()), n_t = ho.n_times();
     if (n_out == m.rank()) {
       Eigen::MatrixXd C1(ho.rank(), n_out);  // diag(vol) C_1^T, transposed
-      Eigen::VectorXd rho(n_out);
-      for (Eigen::Index j = 0; j < n_out; ++j) {
+      for (Eigen::Index j = 0; j < n_out; ++j)
         C1.col(j) = ho.volumes_m3[static_cast<std::size_t>(j)] * ho.coefficients.col(j * n_t + n_t - 1);
-        rho(j) = ho.volumes_m3[static_cast<std::size_t>(j)] * ho.truncation(j, n_t - 1);
-      }
       c->handover_to_modal = c->propagator->to_modal() * C1.transpose();
-      c->handover_truncation = rho.norm();
     }
   }
   cache_ = std::move(c);
@@ -574,7 +569,8 @@ InjectionField injection_field(const RouteModel& m, const InjectionEnrichment* e
       // |Phi^T M S d| <= ||d||_M
       if (to_modal) {
         z1 = fc.handover_to_modal * adjoint_projection(inj.handover, dofs, values);
-        out.a1_bound = fc.handover_truncation * values.norm() + core_distance;
+        out.a1_bound = adjoint_truncation_bounds(inj.handover, inj.handover.n_times() - 1, values.norm()).norm() +
+                       core_distance;
       } else {
         const AdjointOutputs ho = evaluate_output_adjoint(inj.handover, dofs, values);
         a1 = ho.value.rightCols(1);
